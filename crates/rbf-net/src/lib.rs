@@ -1,0 +1,29 @@
+//! # rbf-net
+//!
+//! Gaussian radial-basis-function networks `R_hat = Theta_hat^T Y(x)` (paper
+//! eq. 19) and the Lyapunov-derived laws that adapt their weights (eqs. 21, 28
+//! and the robust family).
+//!
+//! **Key design decision:** a network is split into a [`Basis`] (evaluates
+//! `Y(x)` into a caller's buffer) and weights held as a plain column-major
+//! `n_basis x n_outputs` matrix that the caller may own (a controller keeps
+//! them inside its flat adaptive-state vector). A [`LearningLaw`] returns the
+//! *rate* `d(Theta_hat)/dt`; it never steps the weights itself, so the
+//! simulator decides how to integrate (at the sample or inside the ODE).
+//!
+//! CONTRACT NOTE (for parallel development): the signatures below are used by
+//! `adaptive-ctrl` and `sim`. Implementations may add items but must not
+//! change these signatures.
+#![deny(missing_docs)]
+
+mod basis;
+mod error;
+mod law;
+mod net;
+
+pub use basis::{AnyBasis, Basis, JointGaussian, SeparableGaussian};
+pub use error::RbfError;
+pub use law::{
+    AnyLaw, DeadZone, EModification, Gradient, LearningLaw, LearningRate, Projection, SigmaModification,
+};
+pub use net::{RbfNet, frobenius_norm, network_output};

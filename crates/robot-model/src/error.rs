@@ -1,0 +1,6 @@
+//! Errors.
+
+/// Errors of this crate.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ModelError {}

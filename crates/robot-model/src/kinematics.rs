@@ -1,0 +1,30 @@
+//! The kinematics trait.
+
+use crate::ModelError;
+use faer::MatMut;
+
+/// Forward and inverse kinematics between joint space (length
+/// [`dof`](Self::dof)) and task space (length [`task_dim`](Self::task_dim)).
+/// No method allocates.
+pub trait Kinematics {
+    /// Number of joints.
+    fn dof(&self) -> usize;
+    /// Dimension of the task-space point `p`.
+    fn task_dim(&self) -> usize;
+    /// Forward kinematics `p = f(q)`.
+    fn forward_kinematics(&self, q: &[f64], p_out: &mut [f64]);
+    /// Task Jacobian `J(q) = df/dq` (`task_dim x dof`).
+    fn jacobian(&self, q: &[f64], out: MatMut<'_, f64>);
+    /// Inverse kinematics with rates, analytic: given task-space position,
+    /// velocity and acceleration `(p, pd, pdd)`, write `(q, qd, qdd)`.
+    /// Refuses unreachable or singular points with a typed error.
+    fn inverse_kinematics(
+        &self,
+        p: &[f64],
+        pd: &[f64],
+        pdd: &[f64],
+        q_out: &mut [f64],
+        qd_out: &mut [f64],
+        qdd_out: &mut [f64],
+    ) -> Result<(), ModelError>;
+}

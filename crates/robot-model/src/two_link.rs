@@ -1,0 +1,9 @@
+//! TODO
+/// x
+pub struct TwoLinkParams;
+/// x
+pub struct TwoLinkPlanar;
+/// x
+pub enum Elbow {}
+/// x
+pub enum LinkMassModel {}
