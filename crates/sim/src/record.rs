@@ -1,0 +1,65 @@
+//! What the runner hands to recorders at every sample.
+
+use adaptive_ctrl::AdaptiveSummary;
+
+/// One controller sample `k` at `t_k = k Ts`, as recorders see it.
+///
+/// Everything refers to the instant `t_k`: the true plant state, the
+/// reference, the torque `u_k` held over `[t_k, t_k + Ts]`, and the adaptive
+/// summaries *before* the update at this sample (those that produced `u_k`,
+/// PAPER_SCENARIO.md "Conventions").
+#[derive(Debug, Clone, Copy)]
+pub struct SampleRecord<'a> {
+    /// Sample index `k` (0-based).
+    pub k: u64,
+    /// Total number of samples `N` in the run (so a recorder knows the last one).
+    pub n_samples: u64,
+    /// Time `t_k` (s).
+    pub t: f64,
+    /// True joint positions `q(t_k)`.
+    pub q: &'a [f64],
+    /// True joint velocities `qd(t_k)`.
+    pub qd: &'a [f64],
+    /// Desired joint positions `q_d(t_k)`.
+    pub q_d: &'a [f64],
+    /// Desired joint velocities `qd_d(t_k)`.
+    pub qd_d: &'a [f64],
+    /// Task-space position of the true state, forward kinematics of `q`.
+    pub p: &'a [f64],
+    /// Desired task-space position `p_d(t_k)`.
+    pub p_d: &'a [f64],
+    /// Torque `u_k` applied over the sample (after actuator saturation).
+    pub u: &'a [f64],
+    /// One summary per adaptive sub-controller, before the update.
+    pub summaries: &'a [AdaptiveSummary],
+}
+
+/// A sink for samples: metrics, a time-series file, nothing.
+pub trait Recorder {
+    /// Take one sample. Called for every sample `k = 0..N-1`, in order.
+    /// An I/O failure stops the run with the error.
+    fn record(&mut self, s: &SampleRecord<'_>) -> Result<(), crate::SimError>;
+}
+
+/// Discards everything (for benchmarks).
+#[derive(Debug, Default, Clone, Copy)]
+pub struct NullRecorder;
+
+impl Recorder for NullRecorder {
+    fn record(&mut self, _s: &SampleRecord<'_>) -> Result<(), crate::SimError> {
+        Ok(())
+    }
+}
+
+impl<A: Recorder, B: Recorder> Recorder for (A, B) {
+    fn record(&mut self, s: &SampleRecord<'_>) -> Result<(), crate::SimError> {
+        self.0.record(s)?;
+        self.1.record(s)
+    }
+}
+
+impl<R: Recorder + ?Sized> Recorder for &mut R {
+    fn record(&mut self, s: &SampleRecord<'_>) -> Result<(), crate::SimError> {
+        (**self).record(s)
+    }
+}
