@@ -1,0 +1,2 @@
+//! Placeholder bench (filled by the sim issue).
+fn main() {}
