@@ -1,5 +1,43 @@
-//! `cargo xtask`: project automation (filled by later issues).
-fn main() {
-    eprintln!("cargo xtask: no commands yet");
-    std::process::exit(2);
+//! `cargo xtask <command>`: project automation as a plain workspace binary
+//! (no build scripts, no extra tools), one module per subcommand.
+//!
+//! Commands today:
+//! - `ci`: what `.ci/run` runs (fmt check, clippy with warnings as errors,
+//!   the test suite), so a developer can run CI locally in one step.
+//!
+//! `verify` (proptest boundedness properties) and `bench` (control-loop
+//! timing) are planned subcommands; they are not implemented yet and the
+//! tool says so instead of pretending.
+
+mod ci;
+
+use std::process::ExitCode;
+
+const USAGE: &str = "usage: cargo xtask <command>
+
+commands:
+  ci      cargo fmt --check, clippy -D warnings, cargo test (as .ci/run)
+  help    this text";
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match args.first().map(String::as_str) {
+        Some("ci") => ci::run(),
+        Some("help") | Some("--help") | Some("-h") => {
+            println!("{USAGE}");
+            ExitCode::SUCCESS
+        }
+        Some(cmd @ ("verify" | "bench")) => {
+            eprintln!("cargo xtask {cmd}: not implemented yet (planned by a later issue)");
+            ExitCode::from(2)
+        }
+        Some(other) => {
+            eprintln!("cargo xtask: unknown command `{other}`\n\n{USAGE}");
+            ExitCode::from(2)
+        }
+        None => {
+            eprintln!("{USAGE}");
+            ExitCode::from(2)
+        }
+    }
 }
