@@ -1,1 +1,198 @@
-//! Placeholder: filled by the sim issue.
+//! Fixed-step ODE integrators behind one trait.
+//!
+//! An [`OdeSystem`] is a pure rate function `dx/dt = f(t, x)`; an
+//! [`Integrator`] advances `x` in place by one step `h`. Each integrator owns
+//! its stage buffers, sized once at construction for a given dimension, so a
+//! step never allocates and never clones the state.
+
+use std::fmt;
+use std::str::FromStr;
+
+use serde::{Deserialize, Serialize};
+
+use crate::SimError;
+
+/// A first-order ODE `dx/dt = f(t, x)` of fixed dimension.
+pub trait OdeSystem {
+    /// Dimension of the state `x`.
+    fn dim(&self) -> usize;
+    /// Write `f(t, x)` into `dxdt` (both of length [`dim`](Self::dim)).
+    /// Must not allocate.
+    fn rhs(&mut self, t: f64, x: &[f64], dxdt: &mut [f64]);
+}
+
+/// A one-step method advancing the state of an [`OdeSystem`] in place.
+pub trait Integrator {
+    /// Advance `x` from `t` to `t + h`. `x.len()` must equal the dimension the
+    /// integrator was built for and `sys.dim()` (debug-asserted). Does not
+    /// allocate.
+    fn step<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, t: f64, h: f64, x: &mut [f64]);
+}
+
+/// Classical fourth-order Runge-Kutta (global error `O(h^4)`).
+///
+/// `k1 = f(t, x)`, `k2 = f(t + h/2, x + h/2 k1)`, `k3 = f(t + h/2, x + h/2 k2)`,
+/// `k4 = f(t + h, x + h k3)`, `x += h/6 (k1 + 2 k2 + 2 k3 + k4)`.
+#[derive(Debug, Clone)]
+pub struct Rk4 {
+    k1: Vec<f64>,
+    k2: Vec<f64>,
+    k3: Vec<f64>,
+    k4: Vec<f64>,
+    tmp: Vec<f64>,
+}
+
+impl Rk4 {
+    /// Stage buffers for states of dimension `dim`.
+    pub fn new(dim: usize) -> Self {
+        Self {
+            k1: vec![0.0; dim],
+            k2: vec![0.0; dim],
+            k3: vec![0.0; dim],
+            k4: vec![0.0; dim],
+            tmp: vec![0.0; dim],
+        }
+    }
+
+    /// The state dimension this integrator is sized for.
+    pub fn dim(&self) -> usize {
+        self.k1.len()
+    }
+}
+
+impl Integrator for Rk4 {
+    #[inline]
+    fn step<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, t: f64, h: f64, x: &mut [f64]) {
+        let n = self.k1.len();
+        debug_assert_eq!(x.len(), n);
+        debug_assert_eq!(sys.dim(), n);
+        let x = &mut x[..n];
+        let half = 0.5 * h;
+        sys.rhs(t, x, &mut self.k1);
+        for ((tmp, &xi), &k) in self.tmp.iter_mut().zip(x.iter()).zip(&self.k1) {
+            *tmp = xi + half * k;
+        }
+        sys.rhs(t + half, &self.tmp, &mut self.k2);
+        for ((tmp, &xi), &k) in self.tmp.iter_mut().zip(x.iter()).zip(&self.k2) {
+            *tmp = xi + half * k;
+        }
+        sys.rhs(t + half, &self.tmp, &mut self.k3);
+        for ((tmp, &xi), &k) in self.tmp.iter_mut().zip(x.iter()).zip(&self.k3) {
+            *tmp = xi + h * k;
+        }
+        sys.rhs(t + h, &self.tmp, &mut self.k4);
+        let sixth = h / 6.0;
+        for i in 0..n {
+            x[i] += sixth * (self.k1[i] + 2.0 * self.k2[i] + 2.0 * self.k3[i] + self.k4[i]);
+        }
+    }
+}
+
+/// Explicit (forward) Euler, `x += h f(t, x)` (global error `O(h)`).
+#[derive(Debug, Clone)]
+pub struct Euler {
+    k: Vec<f64>,
+}
+
+impl Euler {
+    /// One rate buffer for states of dimension `dim`.
+    pub fn new(dim: usize) -> Self {
+        Self { k: vec![0.0; dim] }
+    }
+
+    /// The state dimension this integrator is sized for.
+    pub fn dim(&self) -> usize {
+        self.k.len()
+    }
+}
+
+impl Integrator for Euler {
+    #[inline]
+    fn step<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, t: f64, h: f64, x: &mut [f64]) {
+        debug_assert_eq!(x.len(), self.k.len());
+        debug_assert_eq!(sys.dim(), self.k.len());
+        sys.rhs(t, x, &mut self.k);
+        for (xi, &k) in x.iter_mut().zip(&self.k) {
+            *xi += h * k;
+        }
+    }
+}
+
+/// Which integrator a run uses (scenario files spell it `"rk4"` or `"euler"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum IntegratorKind {
+    /// Classical RK4 (the paper scenario's plant integrator).
+    #[default]
+    Rk4,
+    /// Forward Euler (for comparison; first order).
+    Euler,
+}
+
+impl IntegratorKind {
+    /// The lowercase name used in scenario files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Rk4 => "rk4",
+            Self::Euler => "euler",
+        }
+    }
+
+    /// Build the integrator for states of dimension `dim`.
+    pub fn build(self, dim: usize) -> AnyIntegrator {
+        match self {
+            Self::Rk4 => AnyIntegrator::Rk4(Rk4::new(dim)),
+            Self::Euler => AnyIntegrator::Euler(Euler::new(dim)),
+        }
+    }
+}
+
+impl fmt::Display for IntegratorKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for IntegratorKind {
+    type Err = SimError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "rk4" => Ok(Self::Rk4),
+            "euler" => Ok(Self::Euler),
+            other => Err(SimError::UnknownName {
+                field: "integrator",
+                value: other.to_owned(),
+                expected: "rk4, euler",
+            }),
+        }
+    }
+}
+
+/// Either integrator, chosen at run time; dispatches by `match`.
+#[derive(Debug, Clone)]
+pub enum AnyIntegrator {
+    /// Classical RK4.
+    Rk4(Rk4),
+    /// Forward Euler.
+    Euler(Euler),
+}
+
+impl AnyIntegrator {
+    /// The kind of this integrator.
+    pub fn kind(&self) -> IntegratorKind {
+        match self {
+            Self::Rk4(_) => IntegratorKind::Rk4,
+            Self::Euler(_) => IntegratorKind::Euler,
+        }
+    }
+}
+
+impl Integrator for AnyIntegrator {
+    #[inline]
+    fn step<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, t: f64, h: f64, x: &mut [f64]) {
+        match self {
+            Self::Rk4(i) => i.step(sys, t, h, x),
+            Self::Euler(i) => i.step(sys, t, h, x),
+        }
+    }
+}

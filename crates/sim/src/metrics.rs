@@ -1,1 +1,280 @@
-//! Placeholder: filled by the sim issue.
+//! Summary metrics of a run, accumulated over every sample.
+//!
+//! PAPER_SCENARIO.md "Conventions" and "What a run reports", exactly:
+//!
+//! - errors `e = q - q_d` (joints) and `p - p_d` (task axes); RMS
+//!   `sqrt(mean_k e_k^2)` and `max_k |e_k|` over all samples `k = 0..N-1`
+//!   and over the window `k >= window_start_k` (the last 10 s by default:
+//!   `window_start_k = N - round(10 s / Ts)`);
+//! - `max_abs_u = max_k |u_k|`; effort `Ts sum_k u_k^2` (exact for a held torque);
+//! - chattering `mean_{k=1..N-1} |u_k - u_{k-1}|` (divisor `N - 1`, the number
+//!   of differences); the window variant averages the differences
+//!   `|u_k - u_{k-1}|` over the samples `k` of the window with `k >= 1` (the
+//!   first one reaches back to `u_{k-1}` just before the window), divisor
+//!   their number;
+//! - final `eps_hat` and `|Theta_hat|_F` per sub-controller (after the last
+//!   update) and `q` at `t_N`, both taken from the [`RunOutcome`].
+//!
+//! **Summation:** plain `f64` accumulation, deliberately. Each sum has at most
+//! `N` non-negative terms, so its relative rounding error is at most
+//! `(N - 1) u` with `u = 2^-53`: `6.7e-11` for the 600,000-sample paper run,
+//! an order of magnitude inside the `1e-9` agreement the reference values
+//! require (and typically `sqrt(N) u ~ 1e-13`). The window has its own
+//! accumulators (never a difference of two sums, which would cancel).
+//! If a run diverged, every mean is over the samples actually recorded.
+
+use serde::Serialize;
+
+use crate::SimError;
+use crate::record::{Recorder, SampleRecord};
+use crate::runner::{RunOutcome, RunStatus};
+
+/// The default length of the final window (s), PAPER_SCENARIO.md.
+pub const DEFAULT_WINDOW_S: f64 = 10.0;
+
+/// First sample of the last-`window_s` window: `N - round(window_s / Ts)`,
+/// or 0 if the run is shorter than the window.
+pub fn window_start_k(n_samples: u64, ts: f64, window_s: f64) -> u64 {
+    let len = (window_s / ts).round();
+    if len.is_finite() && len >= 0.0 {
+        n_samples.saturating_sub(len as u64)
+    } else {
+        0
+    }
+}
+
+/// Accumulates [`Metrics`] from every sample; a [`Recorder`]. Never allocates
+/// after construction.
+#[derive(Debug, Clone)]
+pub struct MetricsRecorder {
+    dof: usize,
+    task_dim: usize,
+    n_samples: u64,
+    window_start_k: u64,
+    ts: f64,
+    count: u64,
+    count_w: u64,
+    diffs: u64,
+    diffs_w: u64,
+    joint_sq: Vec<f64>,
+    joint_sq_w: Vec<f64>,
+    joint_max: Vec<f64>,
+    joint_max_w: Vec<f64>,
+    task_sq: Vec<f64>,
+    task_sq_w: Vec<f64>,
+    task_max: Vec<f64>,
+    task_max_w: Vec<f64>,
+    u_max: Vec<f64>,
+    u_sq: Vec<f64>,
+    chat: Vec<f64>,
+    chat_w: Vec<f64>,
+    u_prev: Vec<f64>,
+}
+
+impl MetricsRecorder {
+    /// A recorder for a run of `n_samples` samples of period `ts` (s) on a
+    /// robot with `dof` joints and a `task_dim`-dimensional task space; the
+    /// window is `k >= window_start_k` (see [`window_start_k`]).
+    pub fn new(dof: usize, task_dim: usize, n_samples: u64, window_start_k: u64, ts: f64) -> Self {
+        let z = |n: usize| vec![0.0; n];
+        Self {
+            dof,
+            task_dim,
+            n_samples,
+            window_start_k,
+            ts,
+            count: 0,
+            count_w: 0,
+            diffs: 0,
+            diffs_w: 0,
+            joint_sq: z(dof),
+            joint_sq_w: z(dof),
+            joint_max: z(dof),
+            joint_max_w: z(dof),
+            task_sq: z(task_dim),
+            task_sq_w: z(task_dim),
+            task_max: z(task_dim),
+            task_max_w: z(task_dim),
+            u_max: z(dof),
+            u_sq: z(dof),
+            chat: z(dof),
+            chat_w: z(dof),
+            u_prev: z(dof),
+        }
+    }
+
+    /// As [`new`](Self::new) with the window the last `window_s` seconds
+    /// ([`DEFAULT_WINDOW_S`] = 10 s in the paper).
+    pub fn with_window(
+        dof: usize,
+        task_dim: usize,
+        n_samples: u64,
+        ts: f64,
+        window_s: f64,
+    ) -> Self {
+        Self::new(
+            dof,
+            task_dim,
+            n_samples,
+            window_start_k(n_samples, ts, window_s),
+            ts,
+        )
+    }
+
+    /// First sample of the window.
+    pub fn window_start(&self) -> u64 {
+        self.window_start_k
+    }
+
+    /// The metrics, with the final adaptive summaries and state from `outcome`.
+    pub fn finish(self, outcome: &RunOutcome) -> Metrics {
+        let rms = |sq: &[f64], n: u64| -> Vec<f64> {
+            sq.iter()
+                .map(|&s| if n > 0 { (s / n as f64).sqrt() } else { 0.0 })
+                .collect()
+        };
+        let mean = |s: &[f64], n: u64| -> Vec<f64> {
+            s.iter()
+                .map(|&x| if n > 0 { x / n as f64 } else { 0.0 })
+                .collect()
+        };
+        let (completed, diverged_reason) = match &outcome.status {
+            RunStatus::Completed => (true, None),
+            RunStatus::Diverged { reason, .. } => (false, Some(reason.clone())),
+        };
+        Metrics {
+            completed,
+            diverged_reason,
+            samples: self.count,
+            n_samples: self.n_samples,
+            ts: self.ts,
+            t_end: outcome.t_end,
+            window_start_k: self.window_start_k,
+            window_samples: self.count_w,
+            joint_rms: rms(&self.joint_sq, self.count),
+            joint_max_abs: self.joint_max,
+            joint_rms_window: rms(&self.joint_sq_w, self.count_w),
+            joint_max_abs_window: self.joint_max_w,
+            task_rms: rms(&self.task_sq, self.count),
+            task_max_abs: self.task_max,
+            task_rms_window: rms(&self.task_sq_w, self.count_w),
+            task_max_abs_window: self.task_max_w,
+            max_abs_u: self.u_max,
+            effort: self.u_sq.iter().map(|&s| s * self.ts).collect(),
+            chattering: mean(&self.chat, self.diffs),
+            chattering_window: mean(&self.chat_w, self.diffs_w),
+            eps_hat_final: outcome.summaries.iter().map(|s| s.eps_hat).collect(),
+            weight_norm_final: outcome.summaries.iter().map(|s| s.weight_norm).collect(),
+            q_final: outcome.q.clone(),
+            qd_final: outcome.qd.clone(),
+        }
+    }
+}
+
+impl Recorder for MetricsRecorder {
+    #[inline]
+    fn record(&mut self, s: &SampleRecord<'_>) -> Result<(), SimError> {
+        let in_w = s.k >= self.window_start_k;
+        let n = self.dof;
+        for i in 0..n {
+            let e = s.q[i] - s.q_d[i];
+            let e2 = e * e;
+            let ea = e.abs();
+            self.joint_sq[i] += e2;
+            self.joint_max[i] = self.joint_max[i].max(ea);
+            let u = s.u[i];
+            self.u_sq[i] += u * u;
+            self.u_max[i] = self.u_max[i].max(u.abs());
+            if in_w {
+                self.joint_sq_w[i] += e2;
+                self.joint_max_w[i] = self.joint_max_w[i].max(ea);
+            }
+        }
+        for i in 0..self.task_dim {
+            let e = s.p[i] - s.p_d[i];
+            let e2 = e * e;
+            let ea = e.abs();
+            self.task_sq[i] += e2;
+            self.task_max[i] = self.task_max[i].max(ea);
+            if in_w {
+                self.task_sq_w[i] += e2;
+                self.task_max_w[i] = self.task_max_w[i].max(ea);
+            }
+        }
+        if self.count > 0 {
+            for i in 0..n {
+                let du = (s.u[i] - self.u_prev[i]).abs();
+                self.chat[i] += du;
+                if in_w {
+                    self.chat_w[i] += du;
+                }
+            }
+            self.diffs += 1;
+            if in_w {
+                self.diffs_w += 1;
+            }
+        }
+        self.u_prev[..n].copy_from_slice(&s.u[..n]);
+        self.count += 1;
+        if in_w {
+            self.count_w += 1;
+        }
+        Ok(())
+    }
+}
+
+/// Summary metrics of one run. Per-joint vectors are in joint order
+/// (`AnyRobot::joint_names`), per-axis vectors in task-axis order
+/// (`AnyRobot::axis_names`), per-controller vectors in sub-controller order
+/// (paper: NN1, NN2). Units: m or rad for errors, N or N m for torques.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Metrics {
+    /// All `N` samples ran.
+    pub completed: bool,
+    /// Why the run stopped early, if it did.
+    pub diverged_reason: Option<String>,
+    /// Samples recorded (the divisor of the whole-run means).
+    pub samples: u64,
+    /// Samples planned (`N`).
+    pub n_samples: u64,
+    /// Sample period `Ts` (s).
+    pub ts: f64,
+    /// Time of the final state (s).
+    pub t_end: f64,
+    /// First sample of the window.
+    pub window_start_k: u64,
+    /// Samples in the window.
+    pub window_samples: u64,
+    /// RMS joint error `sqrt(mean (q - q_d)^2)`, whole run.
+    pub joint_rms: Vec<f64>,
+    /// Max `|q - q_d|`, whole run.
+    pub joint_max_abs: Vec<f64>,
+    /// RMS joint error over the window.
+    pub joint_rms_window: Vec<f64>,
+    /// Max `|q - q_d|` over the window.
+    pub joint_max_abs_window: Vec<f64>,
+    /// RMS task-space error `sqrt(mean (p - p_d)^2)` per axis, whole run.
+    pub task_rms: Vec<f64>,
+    /// Max `|p - p_d|` per axis, whole run.
+    pub task_max_abs: Vec<f64>,
+    /// RMS task-space error over the window.
+    pub task_rms_window: Vec<f64>,
+    /// Max `|p - p_d|` over the window.
+    pub task_max_abs_window: Vec<f64>,
+    /// Max `|u|` per joint.
+    pub max_abs_u: Vec<f64>,
+    /// Control effort `Ts sum_k u_k^2` per joint (N^2 s or N^2 m^2 s).
+    pub effort: Vec<f64>,
+    /// Chattering `mean_{k=1..N-1} |u_k - u_{k-1}|` per joint (per sample).
+    pub chattering: Vec<f64>,
+    /// Chattering over the window (differences with `k` in the window, `k >= 1`).
+    pub chattering_window: Vec<f64>,
+    /// Final `eps_hat` per sub-controller (after the last update).
+    pub eps_hat_final: Vec<f64>,
+    /// Final `|Theta_hat|_F` per sub-controller (after the last update).
+    pub weight_norm_final: Vec<f64>,
+    /// Joint positions at `t_end`.
+    pub q_final: Vec<f64>,
+    /// Joint velocities at `t_end`.
+    pub qd_final: Vec<f64>,
+}

@@ -1,1 +1,151 @@
-//! Placeholder: filled by the sim issue.
+//! A robot chosen at run time.
+//!
+//! [`AnyRobot`] wraps every robot of `robot-model` and implements
+//! [`RobotDynamics`] and [`Kinematics`] by `match`, so a scenario picks the
+//! robot from a file while the runner stays statically dispatched (no
+//! virtual call in the hot loop; each arm forwards to the robot's own,
+//! possibly closed-form, implementation).
+
+use faer::MatMut;
+use robot_model::{
+    CylindricalRobot, DynamicsWorkspace, Kinematics, ModelError, RobotDynamics, TwoLinkPlanar,
+};
+
+/// Either robot of `robot-model`.
+pub enum AnyRobot {
+    /// The paper's R2P cylindrical robot, `q = [gamma, psi, z]`.
+    Cylindrical(CylindricalRobot),
+    /// The classic two-link planar arm, `q = [q1, q2]`.
+    TwoLink(TwoLinkPlanar),
+}
+
+impl AnyRobot {
+    /// Names of the joints in state order (column names of outputs).
+    pub fn joint_names(&self) -> &'static [&'static str] {
+        match self {
+            Self::Cylindrical(_) => &["gamma", "psi", "z"],
+            Self::TwoLink(_) => &["q1", "q2"],
+        }
+    }
+
+    /// Names of the task-space axes in order.
+    pub fn axis_names(&self) -> &'static [&'static str] {
+        match self {
+            Self::Cylindrical(_) => &["x", "y", "z"],
+            Self::TwoLink(_) => &["x", "y"],
+        }
+    }
+}
+
+impl From<CylindricalRobot> for AnyRobot {
+    fn from(r: CylindricalRobot) -> Self {
+        Self::Cylindrical(r)
+    }
+}
+
+impl From<TwoLinkPlanar> for AnyRobot {
+    fn from(r: TwoLinkPlanar) -> Self {
+        Self::TwoLink(r)
+    }
+}
+
+macro_rules! dispatch {
+    ($self:ident, $r:ident => $e:expr) => {
+        match $self {
+            AnyRobot::Cylindrical($r) => $e,
+            AnyRobot::TwoLink($r) => $e,
+        }
+    };
+}
+
+impl RobotDynamics for AnyRobot {
+    #[inline]
+    fn dof(&self) -> usize {
+        dispatch!(self, r => RobotDynamics::dof(r))
+    }
+    #[inline]
+    fn mass_matrix(&self, q: &[f64], out: MatMut<'_, f64>) {
+        dispatch!(self, r => r.mass_matrix(q, out))
+    }
+    #[inline]
+    fn coriolis_matrix(&self, q: &[f64], qd: &[f64], out: MatMut<'_, f64>) {
+        dispatch!(self, r => r.coriolis_matrix(q, qd, out))
+    }
+    #[inline]
+    fn coriolis(&self, q: &[f64], qd: &[f64], out: &mut [f64]) {
+        dispatch!(self, r => r.coriolis(q, qd, out))
+    }
+    #[inline]
+    fn gravity(&self, q: &[f64], out: &mut [f64]) {
+        dispatch!(self, r => r.gravity(q, out))
+    }
+    #[inline]
+    fn friction(&self, q: &[f64], qd: &[f64], out: &mut [f64]) {
+        dispatch!(self, r => r.friction(q, qd, out))
+    }
+    #[inline]
+    fn kinetic_energy(&self, q: &[f64], qd: &[f64]) -> f64 {
+        dispatch!(self, r => r.kinetic_energy(q, qd))
+    }
+    #[inline]
+    fn potential_energy(&self, q: &[f64]) -> f64 {
+        dispatch!(self, r => r.potential_energy(q))
+    }
+    #[inline]
+    fn mass_bounds(&self) -> (f64, f64) {
+        dispatch!(self, r => r.mass_bounds())
+    }
+    #[inline]
+    fn forward_dynamics(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        u: &[f64],
+        ws: &mut DynamicsWorkspace,
+        qdd_out: &mut [f64],
+    ) {
+        dispatch!(self, r => r.forward_dynamics(q, qd, u, ws, qdd_out))
+    }
+    #[inline]
+    fn inverse_dynamics(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        ws: &mut DynamicsWorkspace,
+        u_out: &mut [f64],
+    ) {
+        dispatch!(self, r => r.inverse_dynamics(q, qd, qdd, ws, u_out))
+    }
+}
+
+impl Kinematics for AnyRobot {
+    #[inline]
+    fn dof(&self) -> usize {
+        dispatch!(self, r => Kinematics::dof(r))
+    }
+    #[inline]
+    fn task_dim(&self) -> usize {
+        dispatch!(self, r => r.task_dim())
+    }
+    #[inline]
+    fn forward_kinematics(&self, q: &[f64], p_out: &mut [f64]) {
+        dispatch!(self, r => r.forward_kinematics(q, p_out))
+    }
+    #[inline]
+    fn jacobian(&self, q: &[f64], out: MatMut<'_, f64>) {
+        dispatch!(self, r => r.jacobian(q, out))
+    }
+    #[inline]
+    fn inverse_kinematics(
+        &self,
+        p: &[f64],
+        pd: &[f64],
+        pdd: &[f64],
+        q_out: &mut [f64],
+        qd_out: &mut [f64],
+        qdd_out: &mut [f64],
+    ) -> Result<(), ModelError> {
+        dispatch!(self, r => r.inverse_kinematics(p, pd, pdd, q_out, qd_out, qdd_out))
+    }
+}

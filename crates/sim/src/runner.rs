@@ -1,1 +1,809 @@
-//! Placeholder: filled by the sim issue.
+//! The simulation loops: sampled-data (the paper) and continuous-time.
+//!
+//! **Sampled-data** ([`SampledLoop`], [`run_sampled`]), PAPER_SCENARIO.md
+//! "Time discretization", at sample `k`, `t_k = k Ts` (computed as `k as f64 * ts`,
+//! never accumulated):
+//!
+//! 1. check the plant state `q_k, qd_k` (non-finite or `|.| > divergence_limit` = diverged);
+//! 2. measure: `q_k, qd_k` plus noise if any;
+//! 3. reference `q_d, qd_d, qdd_d, p_d` at `t_k`;
+//! 4. `controller.evaluate` -> `u_k` and the adaptive-state rate; saturate `u_k`;
+//! 5. check `u_k` and the adaptive summaries (of the state that produced `u_k`);
+//! 6. record the sample (summaries *before* the update);
+//! 7. `state += Ts * rate` (forward Euler), `controller.project_state(state)`;
+//! 8. integrate the plant over `[t_k, t_k + Ts]` with `u_k` held: `substeps`
+//!    steps of `Ts / substeps` of the chosen integrator.
+//!
+//! After `k = N - 1` the plant is at `t_N = N Ts`; its state is checked once
+//! more and the final summaries are of the state after the last update.
+//!
+//! **Continuous-time** ([`ContinuousLoop`], [`run_continuous`]): the ODE state
+//! is `[q, qd, adaptive state]` and the controller is evaluated inside the
+//! right-hand side (the torque is a continuous function of time, saturation
+//! applied); `project_state` after every integrator step; samples are
+//! recorded at `t_k = k Ts` with `u_k = u(t_k)`. Measurement noise, if any, is
+//! drawn at `t_k` and held over the sample interval.
+//!
+//! A divergence stops the run with `Ok(RunOutcome { status: Diverged {..} })`
+//! after recording every valid sample (sample `k` itself is not recorded);
+//! only a recorder's failure or a refused reference point is an `Err`. All
+//! buffers are allocated in the constructors; a step never allocates.
+
+use adaptive_ctrl::{AdaptiveSummary, Controller, Measurement, Reference};
+use robot_model::{Kinematics, RobotDynamics};
+
+use crate::SimError;
+use crate::integrate::{AnyIntegrator, Integrator, IntegratorKind, OdeSystem};
+use crate::plant::{Noise, NoiseSource, Plant, PlantOde, check_len};
+use crate::record::{Recorder, SampleRecord};
+use crate::trajectory::Trajectory;
+
+/// Timing and stopping parameters of a run. `Default` is the paper scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoopConfig {
+    /// Controller sample period `Ts` (s). Default `1e-4` (10 kHz): at 1 kHz the
+    /// swing loop with `K = 100`, `I ~ 0.03 kg m^2` is unstable (`Ts K / I > 2`).
+    pub ts: f64,
+    /// Plant integrator steps per sample (`>= 1`). Default 1 (the paper scenario).
+    pub substeps: usize,
+    /// Number of samples `N` (`>= 1`); the run ends at `t_N = N Ts`. Default
+    /// 600,000 (60 s at 10 kHz).
+    pub n_samples: u64,
+    /// Plant integrator. Default RK4 (the paper scenario).
+    pub integrator: IntegratorKind,
+    /// Any `|q_i|`, `|qd_i|`, `|u_i|`, `eps_hat` or `|Theta_hat|_F` above this
+    /// (or non-finite) means the run diverged. Default `1e6`: six orders of
+    /// magnitude above every quantity of the paper run (|u| < 30, |q| < 2),
+    /// yet far below overflow.
+    pub divergence_limit: f64,
+}
+
+impl Default for LoopConfig {
+    fn default() -> Self {
+        Self::paper()
+    }
+}
+
+impl LoopConfig {
+    /// The paper scenario: `Ts = 1e-4` s, one RK4 step per sample, 600,000 samples.
+    pub fn paper() -> Self {
+        Self {
+            ts: 1e-4,
+            substeps: 1,
+            n_samples: 600_000,
+            integrator: IntegratorKind::Rk4,
+            divergence_limit: 1e6,
+        }
+    }
+
+    /// The end time `t_N = N Ts` (s).
+    pub fn duration(&self) -> f64 {
+        self.n_samples as f64 * self.ts
+    }
+
+    /// Check every field (`ts` finite and `> 0`, `substeps >= 1`,
+    /// `n_samples >= 1`, `divergence_limit > 0`, not NaN).
+    pub fn validate(&self) -> Result<(), SimError> {
+        if !(self.ts > 0.0 && self.ts.is_finite()) {
+            return Err(SimError::InvalidParameter {
+                field: "ts",
+                value: self.ts,
+                reason: "must be finite and > 0",
+            });
+        }
+        if self.substeps == 0 {
+            return Err(SimError::InvalidCount {
+                field: "substeps",
+                value: 0,
+                reason: "must be >= 1",
+            });
+        }
+        if self.n_samples == 0 {
+            return Err(SimError::InvalidCount {
+                field: "n_samples",
+                value: 0,
+                reason: "must be >= 1",
+            });
+        }
+        if !(self.divergence_limit > 0.0) {
+            return Err(SimError::InvalidParameter {
+                field: "divergence_limit",
+                value: self.divergence_limit,
+                reason: "must be > 0",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RunStatus {
+    /// All `N` samples were run.
+    Completed,
+    /// A quantity became non-finite or exceeded the divergence limit.
+    Diverged {
+        /// The sample at which it was detected (`N` if at the final state).
+        k: u64,
+        /// `t_k` (s).
+        t: f64,
+        /// Which quantity and its value, e.g. `"qd[1] = inf"`.
+        reason: String,
+    },
+}
+
+/// The result of a run.
+#[derive(Debug, Clone)]
+pub struct RunOutcome {
+    /// Completed or diverged.
+    pub status: RunStatus,
+    /// Number of samples recorded.
+    pub samples_run: u64,
+    /// Time of the final plant state (s): `N Ts` when completed.
+    pub t_end: f64,
+    /// Plant positions at `t_end` (the paper reports `q` at `t = 60 s`).
+    pub q: Vec<f64>,
+    /// Plant velocities at `t_end`.
+    pub qd: Vec<f64>,
+    /// Adaptive state after the last update.
+    pub state: Vec<f64>,
+    /// Summaries of `state` (final `eps_hat`, `|Theta_hat|_F` per sub-controller).
+    pub summaries: Vec<AdaptiveSummary>,
+}
+
+/// What a call of `step` did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StepResult {
+    /// One sample was run and recorded; more remain.
+    Sampled,
+    /// The run is over (completed or diverged): see `status()`.
+    Finished,
+}
+
+/// Per-sample buffers shared by both loops.
+struct Buffers {
+    q_meas: Vec<f64>,
+    qd_meas: Vec<f64>,
+    q_d: Vec<f64>,
+    qd_d: Vec<f64>,
+    qdd_d: Vec<f64>,
+    p: Vec<f64>,
+    p_d: Vec<f64>,
+    u: Vec<f64>,
+    summaries: Vec<AdaptiveSummary>,
+}
+
+impl Buffers {
+    fn new(dof: usize, task_dim: usize, n_summaries: usize) -> Self {
+        Self {
+            q_meas: vec![0.0; dof],
+            qd_meas: vec![0.0; dof],
+            q_d: vec![0.0; dof],
+            qd_d: vec![0.0; dof],
+            qdd_d: vec![0.0; dof],
+            p: vec![0.0; task_dim],
+            p_d: vec![0.0; task_dim],
+            u: vec![0.0; dof],
+            summaries: vec![AdaptiveSummary::default(); n_summaries],
+        }
+    }
+}
+
+/// Check the dimensions shared by both loops and return `(dof, task_dim)`.
+fn check_setup<R, C, T>(
+    plant: &Plant<R>,
+    controller: &C,
+    trajectory: &T,
+    noise: Option<&Noise>,
+    q0: &[f64],
+    qd0: &[f64],
+    cfg: &LoopConfig,
+) -> Result<(usize, usize), SimError>
+where
+    R: RobotDynamics + Kinematics,
+    C: Controller,
+    T: Trajectory,
+{
+    cfg.validate()?;
+    let dof = plant.dof();
+    let task_dim = plant.robot().task_dim();
+    check_len("controller.dof", dof, controller.dof())?;
+    check_len("trajectory.dof", dof, trajectory.dof())?;
+    check_len("trajectory.task_dim", task_dim, trajectory.task_dim())?;
+    check_len("q0", dof, q0.len())?;
+    check_len("qd0", dof, qd0.len())?;
+    for (field, v) in [("q0", q0), ("qd0", qd0)] {
+        for &x in v {
+            if !x.is_finite() {
+                return Err(SimError::InvalidParameter {
+                    field,
+                    value: x,
+                    reason: "must be finite",
+                });
+            }
+        }
+    }
+    if let Some(n) = noise {
+        n.validate(dof)?;
+    }
+    Ok((dof, task_dim))
+}
+
+/// `Some(reason)` when a value of `v` is non-finite or above `limit` in magnitude.
+/// Allocates only when it reports.
+#[inline]
+fn check_vec(name: &str, v: &[f64], limit: f64) -> Option<String> {
+    for (i, &x) in v.iter().enumerate() {
+        // `!(a <= b)` is true for NaN too.
+        if !(x.abs() <= limit) {
+            return Some(format!(
+                "{name}[{i}] = {x} (non-finite or |.| > divergence_limit = {limit})"
+            ));
+        }
+    }
+    None
+}
+
+#[inline]
+fn check_summaries(s: &[AdaptiveSummary], limit: f64) -> Option<String> {
+    for (i, a) in s.iter().enumerate() {
+        if !(a.eps_hat.abs() <= limit) {
+            return Some(format!(
+                "eps_hat of sub-controller {i} = {} (non-finite or |.| > divergence_limit = {limit})",
+                a.eps_hat
+            ));
+        }
+        if !(a.weight_norm.abs() <= limit) {
+            return Some(format!(
+                "|Theta_hat|_F of sub-controller {i} = {} (non-finite or |.| > divergence_limit = {limit})",
+                a.weight_norm
+            ));
+        }
+    }
+    None
+}
+
+/// The sampled-data loop with every buffer preallocated; [`step`](Self::step)
+/// runs one sample (see the module docs for the order) without allocating.
+pub struct SampledLoop<'a, R, C, T> {
+    ode: PlantOde<'a, R>,
+    controller: &'a mut C,
+    trajectory: &'a T,
+    noise: Option<NoiseSource>,
+    integrator: AnyIntegrator,
+    cfg: LoopConfig,
+    dof: usize,
+    /// Plant state `[q, qd]`.
+    x: Vec<f64>,
+    state: Vec<f64>,
+    rate: Vec<f64>,
+    buf: Buffers,
+    k: u64,
+    status: Option<RunStatus>,
+    samples_run: u64,
+}
+
+impl<'a, R, C, T> SampledLoop<'a, R, C, T>
+where
+    R: RobotDynamics + Kinematics,
+    C: Controller,
+    T: Trajectory,
+{
+    /// Validate the setup and allocate every buffer; the plant starts at
+    /// `(q0, qd0)` at `t = 0`, the adaptive state at `controller.init_state`.
+    pub fn new(
+        plant: &'a Plant<R>,
+        controller: &'a mut C,
+        trajectory: &'a T,
+        noise: Option<&Noise>,
+        q0: &[f64],
+        qd0: &[f64],
+        cfg: &LoopConfig,
+    ) -> Result<Self, SimError> {
+        let (dof, task_dim) = check_setup(plant, controller, trajectory, noise, q0, qd0, cfg)?;
+        let noise = noise.map(|n| NoiseSource::new(n, dof)).transpose()?;
+        let mut x = Vec::with_capacity(2 * dof);
+        x.extend_from_slice(q0);
+        x.extend_from_slice(qd0);
+        let mut state = vec![0.0; controller.state_len()];
+        controller.init_state(&mut state);
+        let rate = vec![0.0; state.len()];
+        let buf = Buffers::new(dof, task_dim, controller.n_summaries());
+        Ok(Self {
+            ode: PlantOde::new(plant),
+            controller,
+            trajectory,
+            noise,
+            integrator: cfg.integrator.build(2 * dof),
+            cfg: cfg.clone(),
+            dof,
+            x,
+            state,
+            rate,
+            buf,
+            k: 0,
+            status: None,
+            samples_run: 0,
+        })
+    }
+
+    /// Index of the next sample.
+    pub fn k(&self) -> u64 {
+        self.k
+    }
+    /// Current plant positions.
+    pub fn q(&self) -> &[f64] {
+        &self.x[..self.dof]
+    }
+    /// Current plant velocities.
+    pub fn qd(&self) -> &[f64] {
+        &self.x[self.dof..]
+    }
+    /// Current adaptive state.
+    pub fn state(&self) -> &[f64] {
+        &self.state
+    }
+    /// `None` while running, then how the run ended.
+    pub fn status(&self) -> Option<&RunStatus> {
+        self.status.as_ref()
+    }
+
+    fn diverge(&mut self, t: f64, reason: String) -> StepResult {
+        self.status = Some(RunStatus::Diverged {
+            k: self.k,
+            t,
+            reason,
+        });
+        StepResult::Finished
+    }
+
+    /// Run sample `k` (module docs, steps 1-8) and hand it to `recorder`.
+    /// Returns [`StepResult::Finished`] once the run is over (then does
+    /// nothing more). Does not allocate (except the reason of a divergence).
+    pub fn step<Rec: Recorder + ?Sized>(
+        &mut self,
+        recorder: &mut Rec,
+    ) -> Result<StepResult, SimError> {
+        if self.status.is_some() {
+            return Ok(StepResult::Finished);
+        }
+        let n = self.dof;
+        let limit = self.cfg.divergence_limit;
+        let k = self.k;
+        let t = k as f64 * self.cfg.ts;
+        if k == self.cfg.n_samples {
+            // Final state at t_N.
+            if let Some(r) =
+                check_vec("q", &self.x[..n], limit).or_else(|| check_vec("qd", &self.x[n..], limit))
+            {
+                return Ok(self.diverge(t, r));
+            }
+            self.status = Some(RunStatus::Completed);
+            return Ok(StepResult::Finished);
+        }
+        // 1. plant state.
+        let (q, qd) = self.x.split_at(n);
+        if let Some(r) = check_vec("q", q, limit).or_else(|| check_vec("qd", qd, limit)) {
+            return Ok(self.diverge(t, r));
+        }
+        let b = &mut self.buf;
+        // 2. measurement.
+        match &mut self.noise {
+            Some(src) => src.measure(q, qd, &mut b.q_meas, &mut b.qd_meas),
+            None => {
+                b.q_meas.copy_from_slice(q);
+                b.qd_meas.copy_from_slice(qd);
+            }
+        }
+        // 3. reference.
+        self.trajectory
+            .sample(t, &mut b.q_d, &mut b.qd_d, &mut b.qdd_d, &mut b.p_d)?;
+        // 4. control.
+        self.controller.evaluate(
+            t,
+            Measurement {
+                q: &b.q_meas,
+                qd: &b.qd_meas,
+            },
+            Reference {
+                q: &b.q_d,
+                qd: &b.qd_d,
+                qdd: &b.qdd_d,
+            },
+            &self.state,
+            &mut b.u,
+            &mut self.rate,
+        );
+        let plant = self.ode.plant();
+        plant.saturate(&mut b.u);
+        // 5. torque and adaptive state.
+        self.controller.summarize(&self.state, &mut b.summaries);
+        if let Some(r) =
+            check_vec("u", &b.u, limit).or_else(|| check_summaries(&b.summaries, limit))
+        {
+            return Ok(self.diverge(t, r));
+        }
+        // 6. record.
+        let robot = plant.robot_at(t);
+        robot.forward_kinematics(q, &mut b.p);
+        recorder.record(&SampleRecord {
+            k,
+            n_samples: self.cfg.n_samples,
+            t,
+            q,
+            qd,
+            q_d: &b.q_d,
+            qd_d: &b.qd_d,
+            p: &b.p,
+            p_d: &b.p_d,
+            u: &b.u,
+            summaries: &b.summaries,
+        })?;
+        self.samples_run += 1;
+        // 7. adaptive state, forward Euler.
+        let ts = self.cfg.ts;
+        for (s, &r) in self.state.iter_mut().zip(&self.rate) {
+            *s += ts * r;
+        }
+        self.controller.project_state(&mut self.state);
+        // 8. plant, u_k held.
+        self.ode.u.copy_from_slice(&b.u);
+        let substeps = self.cfg.substeps;
+        if substeps == 1 {
+            self.ode.begin_step(t);
+            self.integrator.step(&mut self.ode, t, ts, &mut self.x);
+        } else {
+            let h = ts / substeps as f64;
+            for j in 0..substeps {
+                let tj = t + j as f64 * h;
+                self.ode.begin_step(tj);
+                self.integrator.step(&mut self.ode, tj, h, &mut self.x);
+            }
+        }
+        self.k += 1;
+        Ok(StepResult::Sampled)
+    }
+
+    /// Run to the end and return the outcome.
+    pub fn run<Rec: Recorder + ?Sized>(
+        mut self,
+        recorder: &mut Rec,
+    ) -> Result<RunOutcome, SimError> {
+        while self.step(recorder)? == StepResult::Sampled {}
+        Ok(self.into_outcome())
+    }
+
+    /// The outcome so far (final summaries of the current adaptive state).
+    pub fn into_outcome(mut self) -> RunOutcome {
+        self.controller
+            .summarize(&self.state, &mut self.buf.summaries);
+        let status = self.status.unwrap_or(RunStatus::Completed);
+        let t_end = match &status {
+            RunStatus::Diverged { t, .. } => *t,
+            RunStatus::Completed => self.k as f64 * self.cfg.ts,
+        };
+        RunOutcome {
+            status,
+            samples_run: self.samples_run,
+            t_end,
+            q: self.x[..self.dof].to_vec(),
+            qd: self.x[self.dof..].to_vec(),
+            state: self.state,
+            summaries: self.buf.summaries,
+        }
+    }
+}
+
+/// Run the sampled-data loop (module docs) from `(q0, qd0)` for
+/// `cfg.n_samples` samples, handing every sample to `recorder`.
+#[allow(clippy::too_many_arguments)]
+pub fn run_sampled<R, C, T, Rec>(
+    plant: &Plant<R>,
+    controller: &mut C,
+    trajectory: &T,
+    noise: Option<&Noise>,
+    q0: &[f64],
+    qd0: &[f64],
+    cfg: &LoopConfig,
+    recorder: &mut Rec,
+) -> Result<RunOutcome, SimError>
+where
+    R: RobotDynamics + Kinematics,
+    C: Controller,
+    T: Trajectory,
+    Rec: Recorder,
+{
+    SampledLoop::new(plant, controller, trajectory, noise, q0, qd0, cfg)?.run(recorder)
+}
+
+/// The closed loop as one ODE: state `[q, qd, adaptive state]`.
+struct ClosedLoopOde<'a, R, C, T> {
+    plant: PlantOde<'a, R>,
+    controller: &'a mut C,
+    trajectory: &'a T,
+    dof: usize,
+    state_len: usize,
+    /// Measurement noise held over the sample interval.
+    noise_q: Vec<f64>,
+    noise_qd: Vec<f64>,
+    buf: Buffers,
+    /// The first refused reference point inside the RHS.
+    error: Option<SimError>,
+}
+
+impl<R, C, T> ClosedLoopOde<'_, R, C, T>
+where
+    R: RobotDynamics + Kinematics,
+    C: Controller,
+    T: Trajectory,
+{
+    /// Torque (saturated) and adaptive rate at `(t, x)`; the rate goes to `rate_out`.
+    /// Returns `Err` if the reference point is refused.
+    fn control(&mut self, t: f64, x: &[f64], rate_out: &mut [f64]) -> Result<(), SimError> {
+        let n = self.dof;
+        let b = &mut self.buf;
+        for i in 0..n {
+            b.q_meas[i] = x[i] + self.noise_q[i];
+            b.qd_meas[i] = x[n + i] + self.noise_qd[i];
+        }
+        self.trajectory
+            .sample(t, &mut b.q_d, &mut b.qd_d, &mut b.qdd_d, &mut b.p_d)?;
+        self.controller.evaluate(
+            t,
+            Measurement {
+                q: &b.q_meas,
+                qd: &b.qd_meas,
+            },
+            Reference {
+                q: &b.q_d,
+                qd: &b.qd_d,
+                qdd: &b.qdd_d,
+            },
+            &x[2 * n..],
+            &mut b.u,
+            rate_out,
+        );
+        self.plant.plant().saturate(&mut b.u);
+        Ok(())
+    }
+}
+
+impl<R, C, T> OdeSystem for ClosedLoopOde<'_, R, C, T>
+where
+    R: RobotDynamics + Kinematics,
+    C: Controller,
+    T: Trajectory,
+{
+    fn dim(&self) -> usize {
+        2 * self.dof + self.state_len
+    }
+
+    fn rhs(&mut self, t: f64, x: &[f64], dxdt: &mut [f64]) {
+        let n = self.dof;
+        let (dq, rest) = dxdt.split_at_mut(n);
+        let (dqd, drate) = rest.split_at_mut(n);
+        if let Err(e) = self.control(t, x, drate) {
+            if self.error.is_none() {
+                self.error = Some(e);
+            }
+            dxdt.fill(0.0);
+            return;
+        }
+        dq.copy_from_slice(&x[n..2 * n]);
+        let u = std::mem::take(&mut self.buf.u);
+        self.plant.acceleration(t, &x[..n], &x[n..2 * n], &u, dqd);
+        self.buf.u = u;
+    }
+}
+
+/// The continuous-time loop (module docs) with every buffer preallocated.
+pub struct ContinuousLoop<'a, R, C, T> {
+    ode: ClosedLoopOde<'a, R, C, T>,
+    noise: Option<NoiseSource>,
+    integrator: AnyIntegrator,
+    cfg: LoopConfig,
+    /// `[q, qd, adaptive state]`.
+    x: Vec<f64>,
+    rate: Vec<f64>,
+    zeros: Vec<f64>,
+    k: u64,
+    status: Option<RunStatus>,
+    samples_run: u64,
+}
+
+impl<'a, R, C, T> ContinuousLoop<'a, R, C, T>
+where
+    R: RobotDynamics + Kinematics,
+    C: Controller,
+    T: Trajectory,
+{
+    /// Validate the setup and allocate every buffer.
+    pub fn new(
+        plant: &'a Plant<R>,
+        controller: &'a mut C,
+        trajectory: &'a T,
+        noise: Option<&Noise>,
+        q0: &[f64],
+        qd0: &[f64],
+        cfg: &LoopConfig,
+    ) -> Result<Self, SimError> {
+        let (dof, task_dim) = check_setup(plant, controller, trajectory, noise, q0, qd0, cfg)?;
+        let noise = noise.map(|n| NoiseSource::new(n, dof)).transpose()?;
+        let state_len = controller.state_len();
+        let mut x = vec![0.0; 2 * dof + state_len];
+        x[..dof].copy_from_slice(q0);
+        x[dof..2 * dof].copy_from_slice(qd0);
+        controller.init_state(&mut x[2 * dof..]);
+        let buf = Buffers::new(dof, task_dim, controller.n_summaries());
+        let dim = x.len();
+        Ok(Self {
+            ode: ClosedLoopOde {
+                plant: PlantOde::new(plant),
+                controller,
+                trajectory,
+                dof,
+                state_len,
+                noise_q: vec![0.0; dof],
+                noise_qd: vec![0.0; dof],
+                buf,
+                error: None,
+            },
+            noise,
+            integrator: cfg.integrator.build(dim),
+            cfg: cfg.clone(),
+            x,
+            rate: vec![0.0; state_len],
+            zeros: vec![0.0; dof],
+            k: 0,
+            status: None,
+            samples_run: 0,
+        })
+    }
+
+    /// Index of the next sample.
+    pub fn k(&self) -> u64 {
+        self.k
+    }
+    /// `None` while running, then how the run ended.
+    pub fn status(&self) -> Option<&RunStatus> {
+        self.status.as_ref()
+    }
+
+    fn diverge(&mut self, t: f64, reason: String) -> StepResult {
+        self.status = Some(RunStatus::Diverged {
+            k: self.k,
+            t,
+            reason,
+        });
+        StepResult::Finished
+    }
+
+    /// Record sample `k` and integrate the closed loop over `[t_k, t_k + Ts]`.
+    pub fn step<Rec: Recorder + ?Sized>(
+        &mut self,
+        recorder: &mut Rec,
+    ) -> Result<StepResult, SimError> {
+        if self.status.is_some() {
+            return Ok(StepResult::Finished);
+        }
+        let n = self.ode.dof;
+        let limit = self.cfg.divergence_limit;
+        let k = self.k;
+        let t = k as f64 * self.cfg.ts;
+        if let Some(r) = check_vec("q", &self.x[..n], limit)
+            .or_else(|| check_vec("qd", &self.x[n..2 * n], limit))
+        {
+            return Ok(self.diverge(t, r));
+        }
+        if k == self.cfg.n_samples {
+            self.status = Some(RunStatus::Completed);
+            return Ok(StepResult::Finished);
+        }
+        // Noise drawn at t_k, held over the interval.
+        if let Some(src) = &mut self.noise {
+            src.measure(
+                &self.zeros,
+                &self.zeros,
+                &mut self.ode.noise_q,
+                &mut self.ode.noise_qd,
+            );
+        }
+        self.ode.control(t, &self.x, &mut self.rate)?;
+        self.ode
+            .controller
+            .summarize(&self.x[2 * n..], &mut self.ode.buf.summaries);
+        let b = &self.ode.buf;
+        if let Some(r) =
+            check_vec("u", &b.u, limit).or_else(|| check_summaries(&b.summaries, limit))
+        {
+            return Ok(self.diverge(t, r));
+        }
+        let b = &mut self.ode.buf;
+        let (q, rest) = self.x.split_at(n);
+        let qd = &rest[..n];
+        self.ode
+            .plant
+            .plant()
+            .robot_at(t)
+            .forward_kinematics(q, &mut b.p);
+        recorder.record(&SampleRecord {
+            k,
+            n_samples: self.cfg.n_samples,
+            t,
+            q,
+            qd,
+            q_d: &b.q_d,
+            qd_d: &b.qd_d,
+            p: &b.p,
+            p_d: &b.p_d,
+            u: &b.u,
+            summaries: &b.summaries,
+        })?;
+        self.samples_run += 1;
+        let ts = self.cfg.ts;
+        let h = ts / self.cfg.substeps as f64;
+        for j in 0..self.cfg.substeps {
+            let tj = t + j as f64 * h;
+            self.ode.plant.begin_step(tj);
+            self.integrator.step(&mut self.ode, tj, h, &mut self.x);
+            if let Some(e) = self.ode.error.take() {
+                return Err(e);
+            }
+            self.ode.controller.project_state(&mut self.x[2 * n..]);
+        }
+        self.k += 1;
+        Ok(StepResult::Sampled)
+    }
+
+    /// Run to the end and return the outcome.
+    pub fn run<Rec: Recorder + ?Sized>(
+        mut self,
+        recorder: &mut Rec,
+    ) -> Result<RunOutcome, SimError> {
+        while self.step(recorder)? == StepResult::Sampled {}
+        Ok(self.into_outcome())
+    }
+
+    /// The outcome so far (final summaries of the current adaptive state).
+    pub fn into_outcome(mut self) -> RunOutcome {
+        let n = self.ode.dof;
+        self.ode
+            .controller
+            .summarize(&self.x[2 * n..], &mut self.ode.buf.summaries);
+        let status = self.status.unwrap_or(RunStatus::Completed);
+        let t_end = match &status {
+            RunStatus::Diverged { t, .. } => *t,
+            RunStatus::Completed => self.k as f64 * self.cfg.ts,
+        };
+        RunOutcome {
+            status,
+            samples_run: self.samples_run,
+            t_end,
+            q: self.x[..n].to_vec(),
+            qd: self.x[n..2 * n].to_vec(),
+            state: self.x[2 * n..].to_vec(),
+            summaries: self.ode.buf.summaries,
+        }
+    }
+}
+
+/// Run the continuous-time loop (module docs); same arguments as [`run_sampled`].
+#[allow(clippy::too_many_arguments)]
+pub fn run_continuous<R, C, T, Rec>(
+    plant: &Plant<R>,
+    controller: &mut C,
+    trajectory: &T,
+    noise: Option<&Noise>,
+    q0: &[f64],
+    qd0: &[f64],
+    cfg: &LoopConfig,
+    recorder: &mut Rec,
+) -> Result<RunOutcome, SimError>
+where
+    R: RobotDynamics + Kinematics,
+    C: Controller,
+    T: Trajectory,
+    Rec: Recorder,
+{
+    ContinuousLoop::new(plant, controller, trajectory, noise, q0, qd0, cfg)?.run(recorder)
+}
