@@ -3,7 +3,8 @@
 //! Model-free adaptive tracking controllers for robot manipulators: the
 //! filtered error (paper eq. 4), PD, the adaptive sliding gain (eq. 22) and
 //! the composite RBF-network controller of eqs. 13, 14, 19, 28, plus its
-//! decentralized composition.
+//! decentralized composition and the paper's exact configuration
+//! ([`paper`]).
 //!
 //! **Key design decision:** a [`Controller`] is a pure function of time,
 //! measurement, reference and its adaptive state: it writes the torque and the
@@ -13,10 +14,41 @@
 //! ODE with the plant (continuous time). This crate deliberately does not
 //! depend on `robot-model`: the controller knows no model.
 //!
-//! CONTRACT NOTE (for parallel development): the signatures below are used by
-//! `sim`. Implementations may add items but must not change these signatures.
+//! The pieces:
+//! - [`filtered_error`] (eq. 4), [`sgn`] with `sgn(0) = 0`;
+//! - [`SlidingGainLaw`] (eq. 22) with an optional boundary layer
+//!   ([`SwitchFn`]);
+//! - [`NnAdaptive`]: `u = -Theta_hat^T Y(x) - K e_f - eps_hat sgn(e_f)` on a
+//!   set of joints, generic over the basis and the learning law (static
+//!   dispatch; [`rbf_net::AnyBasis`] / [`rbf_net::AnyLaw`] for run-time
+//!   choice); without network and sliding law it is plain PD;
+//! - [`Decentralized`]: sub-controllers on disjoint joint sets as one
+//!   controller (the paper's NN1 + NN2);
+//! - [`paper`]: the paper's controller and its baselines, with the gains of
+//!   PAPER_SCENARIO.md.
+//!
+//! Notation, the Lyapunov argument and the sampled-data stability limit are
+//! written out in `docs/theory/`.
+//!
+//! CONTRACT NOTE (for parallel development): the signatures of
+//! [`Controller`], [`Measurement`], [`Reference`] and [`AdaptiveSummary`] are
+//! used by `sim`. Implementations may add items but must not change these
+//! signatures.
 #![deny(missing_docs)]
 
 mod controller;
+mod decentralized;
+mod error;
+mod filtered;
+mod input;
+mod nn;
+pub mod paper;
+mod sliding;
 
 pub use controller::{AdaptiveSummary, Controller, Measurement, Reference};
+pub use decentralized::{Decentralized, JointController};
+pub use error::CtrlError;
+pub use filtered::{filtered_error, filtered_error_scalar, sgn};
+pub use input::NetworkInput;
+pub use nn::{NetworkSpec, NnAdaptive};
+pub use sliding::{SlidingGainLaw, SwitchFn};

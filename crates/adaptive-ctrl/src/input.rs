@@ -1,0 +1,61 @@
+//! The map from measurement and reference to the network input `x`
+//! (paper eq. 11).
+
+use crate::controller::{Measurement, Reference};
+use crate::filtered::sgn;
+
+/// How a controller builds its network input `x` from the reference and the
+/// measurement of its own joints.
+///
+/// An enum (not a trait) so that a scenario can choose it at run time while
+/// the hot loop stays free of virtual calls; further maps are added as
+/// variants.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
+pub enum NetworkInput {
+    /// The paper's input (eq. 11, with the eq. 21 argument list read as
+    /// eq. 28 writes it): for the controller's joints `j_1..j_m`, in this order,
+    ///
+    /// `x = [q_d(j_1..j_m), qd_d(j_1..j_m), qdd_d(j_1..j_m), sgn(qd(j_1..j_m))]`
+    ///
+    /// where `qd` is the *measured* velocity and `sgn(0) = 0`; `4 m` inputs
+    /// (8 for the paper's NN1 on gamma, psi; 4 for NN2 on z).
+    #[default]
+    Paper,
+}
+
+impl NetworkInput {
+    /// Number of inputs produced for a controller on `n_joints` joints.
+    pub fn n_inputs(&self, n_joints: usize) -> usize {
+        match self {
+            NetworkInput::Paper => 4 * n_joints,
+        }
+    }
+
+    /// Write `x` for the joints `joints` (indices into the full-dof vectors of
+    /// `meas` and `reference`) into `out` (length
+    /// [`n_inputs`](Self::n_inputs)`(joints.len())`). Does not allocate.
+    pub fn build(
+        &self,
+        joints: &[usize],
+        meas: Measurement<'_>,
+        reference: Reference<'_>,
+        out: &mut [f64],
+    ) {
+        match self {
+            NetworkInput::Paper => {
+                let m = joints.len();
+                debug_assert_eq!(out.len(), 4 * m);
+                let (xq, rest) = out.split_at_mut(m);
+                let (xqd, rest) = rest.split_at_mut(m);
+                let (xqdd, xs) = rest.split_at_mut(m);
+                for (i, &j) in joints.iter().enumerate() {
+                    xq[i] = reference.q[j];
+                    xqd[i] = reference.qd[j];
+                    xqdd[i] = reference.qdd[j];
+                    xs[i] = sgn(meas.qd[j]);
+                }
+            }
+        }
+    }
+}

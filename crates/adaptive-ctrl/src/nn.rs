@@ -1,0 +1,367 @@
+//! The composite PD + sliding + RBF-network controller (paper eqs. 13, 14,
+//! 19, 22, 28) on a set of joints.
+
+use std::ops::Range;
+
+use faer::{MatMut, MatRef};
+use rbf_net::{Basis, LearningLaw, frobenius_norm, network_output};
+
+use crate::controller::{AdaptiveSummary, Controller, Measurement, Reference};
+use crate::decentralized::JointController;
+use crate::error::CtrlError;
+use crate::filtered::filtered_error_scalar;
+use crate::input::NetworkInput;
+use crate::sliding::SlidingGainLaw;
+
+/// The network part of an [`NnAdaptive`] controller: a basis, its learning
+/// law, the input map and the initial weights.
+///
+/// The network has one output per controlled joint, so its weight matrix
+/// `Theta_hat` is `basis.n_basis() x joints.len()`.
+#[derive(Debug, Clone)]
+pub struct NetworkSpec<B, L> {
+    /// The basis `Y(x)` (paper eq. 18-19).
+    pub basis: B,
+    /// The weight adaptation law, e.g. the e-modification of eq. 28.
+    pub law: L,
+    /// How `x` is built from reference and measurement (paper eq. 11).
+    pub input: NetworkInput,
+    /// Every initial weight `Theta_hat(0)_ij` (unit of torque per unit of
+    /// basis output). Paper: 0 ("all the initial weights ... equal to zero").
+    pub theta_init: f64,
+}
+
+/// Validated network plus its scratch buffers.
+#[derive(Debug, Clone)]
+struct Network<B, L> {
+    spec: NetworkSpec<B, L>,
+    n_basis: usize,
+    /// Scratch: network input `x` (n_inputs).
+    x: Vec<f64>,
+    /// Scratch: basis vector `Y(x)` (n_basis).
+    y: Vec<f64>,
+    /// Scratch: network output `R_hat = Theta_hat^T Y` (n_outputs).
+    r_hat: Vec<f64>,
+}
+
+/// The composite adaptive controller of paper eqs. 13, 14 and 19 on a set of
+/// joints of a `dof`-joint robot:
+///
+/// `u_j = -(Theta_hat^T Y(x))_j - K_j e_f,j - eps_hat switch(e_f,j)`
+///
+/// for each of its joints `j`, with `e_f = edot + Lambda e` (eq. 4) over its
+/// own joints only. Adaptive state and its rates:
+/// - `Theta_hat' = law.weight_rate(Y, e_f, Theta_hat)`, e.g. eq. 28
+///   `eta Y e_f^T - delta |e_f| eta Theta_hat`;
+/// - `eps_hat' = eta_eps (|e_f|_1 + sigma (eps_0 - eps_hat))` (eq. 22);
+///
+/// where the norms are those of this controller's own `e_f`.
+///
+/// Either part is optional: without a network `R_hat = 0`, without a sliding
+/// law `eps_hat = 0`; with neither it is the plain PD law `u = -K e_f`.
+///
+/// # State layout
+///
+/// The flat adaptive state (length [`state_len`](Controller::state_len)) is
+///
+/// | range | content |
+/// |---|---|
+/// | `0 .. n_basis * n_out` (if network) | `Theta_hat`, column-major `n_basis x n_out` (column `i` = weights of output `i`, i.e. of `joints[i]`) |
+/// | next 1 (if sliding) | `eps_hat` |
+///
+/// with `n_out = joints.len()`; see [`weights_range`](Self::weights_range)
+/// and [`eps_index`](Self::eps_index).
+///
+/// `evaluate` writes the torque only at this controller's joints; every other
+/// entry of `torque_out` is left untouched. All scratch is allocated in
+/// [`new`](Self::new); `evaluate` never allocates.
+#[derive(Debug, Clone)]
+pub struct NnAdaptive<B, L> {
+    dof: usize,
+    joints: Vec<usize>,
+    lambda: Vec<f64>,
+    k: Vec<f64>,
+    sliding: Option<SlidingGainLaw>,
+    network: Option<Network<B, L>>,
+    /// Scratch: filtered error of the own joints.
+    e_f: Vec<f64>,
+}
+
+fn positive_finite(field: &'static str, values: &[f64], expected: usize) -> Result<(), CtrlError> {
+    if values.len() != expected {
+        return Err(CtrlError::LengthMismatch {
+            field,
+            expected,
+            actual: values.len(),
+        });
+    }
+    for &v in values {
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(CtrlError::InvalidParameter {
+                field,
+                value: v,
+                reason: "every entry must be positive and finite",
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Check a joint set: non-empty, every index `< dof`, no repeats.
+pub(crate) fn check_joints(joints: &[usize], dof: usize) -> Result<(), CtrlError> {
+    if joints.is_empty() {
+        return Err(CtrlError::EmptyJoints { field: "joints" });
+    }
+    for (i, &j) in joints.iter().enumerate() {
+        if j >= dof {
+            return Err(CtrlError::JointOutOfRange {
+                field: "joints",
+                joint: j,
+                dof,
+            });
+        }
+        if joints[..i].contains(&j) {
+            return Err(CtrlError::DuplicateJoint {
+                field: "joints",
+                joint: j,
+            });
+        }
+    }
+    Ok(())
+}
+
+impl<B: Basis, L: LearningLaw> NnAdaptive<B, L> {
+    /// A controller on `joints` (indices into the `dof`-long vectors, each
+    /// `< dof`, no repeats, at least one) with diagonal gains `lambda`
+    /// (`Lambda`, 1/s, eq. 4) and `k` (`K`, N s/m or N m s/rad, eq. 14), one
+    /// positive finite entry per joint, an optional sliding gain law (eq. 22)
+    /// and an optional network (eqs. 19, 28).
+    ///
+    /// Checks that the basis takes as many inputs as `network.input`
+    /// produces for `joints.len()` joints, that the law fits the basis
+    /// (`law.check_dims(n_basis)`) and that `theta_init` is finite.
+    pub fn new(
+        dof: usize,
+        joints: Vec<usize>,
+        lambda: Vec<f64>,
+        k: Vec<f64>,
+        sliding: Option<SlidingGainLaw>,
+        network: Option<NetworkSpec<B, L>>,
+    ) -> Result<Self, CtrlError> {
+        check_joints(&joints, dof)?;
+        let m = joints.len();
+        positive_finite("lambda", &lambda, m)?;
+        positive_finite("k", &k, m)?;
+        let network = match network {
+            None => None,
+            Some(spec) => {
+                let n_in = spec.input.n_inputs(m);
+                if spec.basis.n_inputs() != n_in {
+                    return Err(CtrlError::InputMismatch {
+                        field: "basis.n_inputs",
+                        expected: n_in,
+                        actual: spec.basis.n_inputs(),
+                    });
+                }
+                let n_basis = spec.basis.n_basis();
+                spec.law.check_dims(n_basis)?;
+                if !spec.theta_init.is_finite() {
+                    return Err(CtrlError::InvalidParameter {
+                        field: "theta_init",
+                        value: spec.theta_init,
+                        reason: "must be finite",
+                    });
+                }
+                Some(Network {
+                    spec,
+                    n_basis,
+                    x: vec![0.0; n_in],
+                    y: vec![0.0; n_basis],
+                    r_hat: vec![0.0; m],
+                })
+            }
+        };
+        Ok(Self {
+            dof,
+            joints,
+            lambda,
+            k,
+            sliding,
+            network,
+            e_f: vec![0.0; m],
+        })
+    }
+
+    /// Diagonal of `Lambda` (eq. 4), one entry per own joint.
+    pub fn lambda(&self) -> &[f64] {
+        &self.lambda
+    }
+    /// Diagonal of `K` (eq. 14), one entry per own joint.
+    pub fn k(&self) -> &[f64] {
+        &self.k
+    }
+    /// The sliding gain law, if any.
+    pub fn sliding(&self) -> Option<&SlidingGainLaw> {
+        self.sliding.as_ref()
+    }
+    /// The network specification, if any.
+    pub fn network(&self) -> Option<&NetworkSpec<B, L>> {
+        self.network.as_ref().map(|n| &n.spec)
+    }
+    /// Number of basis functions (0 without a network).
+    pub fn n_basis(&self) -> usize {
+        self.network.as_ref().map_or(0, |n| n.n_basis)
+    }
+    /// Number of network outputs (= number of own joints).
+    pub fn n_outputs(&self) -> usize {
+        self.joints.len()
+    }
+    /// Where `Theta_hat` lives in the flat state (`None` without a network).
+    pub fn weights_range(&self) -> Option<Range<usize>> {
+        self.network
+            .as_ref()
+            .map(|n| 0..n.n_basis * self.joints.len())
+    }
+    /// Where `eps_hat` lives in the flat state (`None` without a sliding law).
+    pub fn eps_index(&self) -> Option<usize> {
+        self.sliding.as_ref().map(|_| self.n_weights())
+    }
+    fn n_weights(&self) -> usize {
+        self.network
+            .as_ref()
+            .map_or(0, |n| n.n_basis * self.joints.len())
+    }
+    /// View of `Theta_hat` (`n_basis x n_outputs`) inside a flat state of
+    /// this controller (`None` without a network).
+    pub fn weights<'a>(&self, state: &'a [f64]) -> Option<MatRef<'a, f64>> {
+        let n = self.network.as_ref()?;
+        let len = n.n_basis * self.joints.len();
+        Some(MatRef::from_column_major_slice(
+            &state[..len],
+            n.n_basis,
+            self.joints.len(),
+        ))
+    }
+    /// Mutable view of `Theta_hat` inside a flat state (`None` without a network).
+    pub fn weights_mut<'a>(&self, state: &'a mut [f64]) -> Option<MatMut<'a, f64>> {
+        let n = self.network.as_ref()?;
+        let len = n.n_basis * self.joints.len();
+        Some(MatMut::from_column_major_slice_mut(
+            &mut state[..len],
+            n.n_basis,
+            self.joints.len(),
+        ))
+    }
+    /// `eps_hat` inside a flat state (`None` without a sliding law).
+    pub fn eps_hat(&self, state: &[f64]) -> Option<f64> {
+        self.eps_index().map(|i| state[i])
+    }
+}
+
+impl<B: Basis, L: LearningLaw> Controller for NnAdaptive<B, L> {
+    fn dof(&self) -> usize {
+        self.dof
+    }
+
+    fn state_len(&self) -> usize {
+        self.n_weights() + usize::from(self.sliding.is_some())
+    }
+
+    fn init_state(&self, out: &mut [f64]) {
+        debug_assert_eq!(out.len(), self.state_len());
+        let nw = self.n_weights();
+        if let Some(n) = &self.network {
+            out[..nw].fill(n.spec.theta_init);
+        }
+        if let Some(s) = &self.sliding {
+            out[nw] = s.eps_init();
+        }
+    }
+
+    fn evaluate(
+        &mut self,
+        _t: f64,
+        meas: Measurement<'_>,
+        reference: Reference<'_>,
+        state: &[f64],
+        torque_out: &mut [f64],
+        state_rate_out: &mut [f64],
+    ) {
+        debug_assert_eq!(meas.q.len(), self.dof);
+        debug_assert_eq!(meas.qd.len(), self.dof);
+        debug_assert_eq!(reference.q.len(), self.dof);
+        debug_assert_eq!(reference.qd.len(), self.dof);
+        debug_assert_eq!(reference.qdd.len(), self.dof);
+        debug_assert_eq!(torque_out.len(), self.dof);
+        debug_assert_eq!(state.len(), self.state_len());
+        debug_assert_eq!(state_rate_out.len(), self.state_len());
+
+        let m = self.joints.len();
+        let nw = self.n_weights();
+
+        // e = q - q_d, edot = qd - qd_d, e_f = edot + Lambda e (eqs. 3, 4).
+        let mut e_f_l1 = 0.0;
+        for i in 0..m {
+            let j = self.joints[i];
+            let e = meas.q[j] - reference.q[j];
+            let edot = meas.qd[j] - reference.qd[j];
+            let ef = filtered_error_scalar(e, edot, self.lambda[i]);
+            self.e_f[i] = ef;
+            e_f_l1 += ef.abs();
+        }
+
+        // PD part: u = -K e_f (eq. 14).
+        for i in 0..m {
+            torque_out[self.joints[i]] = -self.k[i] * self.e_f[i];
+        }
+
+        // Network: u -= Theta_hat^T Y(x) (eqs. 13, 19); Theta_hat' from the law.
+        let (state_w, state_eps) = state.split_at(nw);
+        let (rate_w, rate_eps) = state_rate_out.split_at_mut(nw);
+        if let Some(n) = &mut self.network {
+            n.spec.input.build(&self.joints, meas, reference, &mut n.x);
+            n.spec.basis.eval(&n.x, &mut n.y);
+            let w = MatRef::from_column_major_slice(state_w, n.n_basis, m);
+            network_output(w, &n.y, &mut n.r_hat);
+            for i in 0..m {
+                torque_out[self.joints[i]] -= n.r_hat[i];
+            }
+            let w_rate = MatMut::from_column_major_slice_mut(rate_w, n.n_basis, m);
+            n.spec.law.weight_rate(&n.y, &self.e_f, w, w_rate);
+        }
+
+        // Sliding part: u -= eps_hat switch(e_f) (eq. 14); eps_hat' by eq. 22.
+        if let Some(s) = &self.sliding {
+            let eps_hat = state_eps[0];
+            let switch = s.switch();
+            for i in 0..m {
+                torque_out[self.joints[i]] -= eps_hat * switch.eval(self.e_f[i]);
+            }
+            rate_eps[0] = s.rate(e_f_l1, eps_hat);
+        }
+    }
+
+    fn project_state(&self, state: &mut [f64]) {
+        if let (Some(n), Some(w)) = (&self.network, self.weights_mut(state)) {
+            n.spec.law.project(w);
+        }
+    }
+
+    fn n_summaries(&self) -> usize {
+        1
+    }
+
+    fn summarize(&self, state: &[f64], out: &mut [AdaptiveSummary]) {
+        debug_assert_eq!(out.len(), 1);
+        out[0] = AdaptiveSummary {
+            eps_hat: self.eps_hat(state).unwrap_or(0.0),
+            weight_norm: self.weights(state).map_or(0.0, frobenius_norm),
+        };
+    }
+}
+
+impl<B: Basis, L: LearningLaw> JointController for NnAdaptive<B, L> {
+    fn joints(&self) -> &[usize] {
+        &self.joints
+    }
+}
