@@ -1,22 +1,88 @@
 //! The dynamics trait and the generic forward/inverse dynamics.
+//!
+//! The generic paths work for any [`RobotDynamics`]: forward dynamics builds
+//! `M(q)` in a [`DynamicsWorkspace`], factors it in place with faer's `LL^T`
+//! Cholesky (`faer::linalg::cholesky::llt`) using a scratch buffer allocated
+//! once with the workspace, and solves `M qdd = u - h - G - F`. Robots with a
+//! closed form (e.g. the diagonal mass matrix of the cylindrical robot)
+//! override [`RobotDynamics::forward_dynamics`] and
+//! [`RobotDynamics::inverse_dynamics`]; the generic functions stay available
+//! as [`forward_dynamics_cholesky`] and [`inverse_dynamics_generic`] so the
+//! two can be compared and benchmarked.
 
-use faer::MatMut;
+use crate::ModelError;
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::linalg::cholesky::llt;
+use faer::{Mat, MatMut, Par};
 
 /// Scratch space for generic forward and inverse dynamics of a robot with
 /// `dof` joints: the mass matrix, its Cholesky factor and two vectors. Sized
 /// once by [`DynamicsWorkspace::new`], reused by every call, never reallocated.
+///
+/// The mass matrix is factored in place (its lower triangle becomes the
+/// Cholesky factor `L`); faer's scratch memory (`MemBuffer`) for the
+/// factorization and the triangular solves is allocated here, once, so the
+/// dynamics calls themselves never touch the allocator.
 pub struct DynamicsWorkspace {
-    // Implementation-defined fields.
+    /// Number of joints the buffers are sized for.
+    dof: usize,
+    /// `dof x dof`: `M(q)`, then overwritten by its Cholesky factor.
+    mass: Mat<f64>,
+    /// `dof x 1`: right-hand side `u - h - G - F`, then the solution `qdd`.
+    rhs: Mat<f64>,
+    /// Length `dof`: temporary for `h`, `G`, `F`.
+    tmp: Vec<f64>,
+    /// faer scratch for `llt::factor::cholesky_in_place` and `llt::solve`.
+    stack: MemBuffer,
 }
 
 impl DynamicsWorkspace {
     /// A workspace for robots with `dof` joints.
     pub fn new(dof: usize) -> Self {
-        todo!("robot-model owner")
+        let req: StackReq =
+            llt::factor::cholesky_in_place_scratch::<f64>(dof, Par::Seq, Default::default())
+                .or(llt::solve::solve_in_place_scratch::<f64>(dof, 1, Par::Seq));
+        Self {
+            dof,
+            mass: Mat::zeros(dof, dof),
+            rhs: Mat::zeros(dof, 1),
+            tmp: vec![0.0; dof],
+            stack: MemBuffer::new(req),
+        }
     }
+
+    /// A workspace sized for `robot` (same as `DynamicsWorkspace::new(robot.dof())`).
+    pub fn for_robot<R: RobotDynamics + ?Sized>(robot: &R) -> Self {
+        Self::new(robot.dof())
+    }
+
     /// The number of joints this workspace is sized for.
     pub fn dof(&self) -> usize {
-        todo!()
+        self.dof
+    }
+
+    /// `Ok(())` when the workspace is sized for `dof` joints, else
+    /// [`ModelError::DimensionMismatch`]. Call it once at set-up; the
+    /// dynamics functions then run without checks (a mismatched workspace
+    /// makes them write NaN, see [`forward_dynamics_cholesky`]).
+    pub fn check_dof(&self, dof: usize) -> Result<(), ModelError> {
+        crate::error::check_len("workspace dof", dof, self.dof)
+    }
+}
+
+impl Clone for DynamicsWorkspace {
+    /// A fresh workspace of the same size (the scratch contents are not
+    /// meaningful between calls, so nothing else needs copying).
+    fn clone(&self) -> Self {
+        Self::new(self.dof)
+    }
+}
+
+impl core::fmt::Debug for DynamicsWorkspace {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("DynamicsWorkspace")
+            .field("dof", &self.dof)
+            .finish_non_exhaustive()
     }
 }
 
@@ -54,6 +120,11 @@ pub trait RobotDynamics {
     /// Forward dynamics: `qdd = M^-1 (u - h - G - F)`. The default goes
     /// through the workspace's Cholesky factorization; robots with a closed
     /// form override it. Does not allocate.
+    ///
+    /// If `M(q)` is not numerically positive definite (impossible for a
+    /// validated robot at a finite state) or `ws` is sized for another number
+    /// of joints, `qdd_out` is filled with NaN instead of panicking; the
+    /// simulator checks finiteness once per step.
     fn forward_dynamics(
         &self,
         q: &[f64],
@@ -62,9 +133,12 @@ pub trait RobotDynamics {
         ws: &mut DynamicsWorkspace,
         qdd_out: &mut [f64],
     ) {
-        todo!()
+        forward_dynamics_cholesky(self, q, qd, u, ws, qdd_out);
     }
     /// Inverse dynamics: `u = M qdd + h + G + F`. Does not allocate.
+    ///
+    /// The default is [`inverse_dynamics_generic`] (it fills `u_out` with NaN
+    /// if `ws` is sized for another number of joints).
     fn inverse_dynamics(
         &self,
         q: &[f64],
@@ -73,13 +147,30 @@ pub trait RobotDynamics {
         ws: &mut DynamicsWorkspace,
         u_out: &mut [f64],
     ) {
-        todo!()
+        inverse_dynamics_generic(self, q, qd, qdd, ws, u_out);
     }
+}
+
+/// Debug-asserts that every slice has length `n`.
+#[inline]
+fn debug_check_lengths(n: usize, a: &[f64], b: &[f64], c: &[f64], out: &[f64]) {
+    debug_assert_eq!(a.len(), n, "q must have length dof");
+    debug_assert_eq!(b.len(), n, "qd must have length dof");
+    debug_assert_eq!(c.len(), n, "third input must have length dof");
+    debug_assert_eq!(out.len(), n, "output must have length dof");
 }
 
 /// Generic forward dynamics through the Cholesky factorization of `M(q)`,
 /// for any robot (the default of [`RobotDynamics::forward_dynamics`], exposed
 /// so closed forms can be compared with it and benchmarked against it).
+///
+/// Computes `qdd = M(q)^-1 (u - h(q, qd) - G(q) - F(q, qd))`: `M` is written
+/// into the workspace, factored in place (`LL^T`, faer, sequential), and the
+/// right-hand side is solved by two triangular solves. Does not allocate.
+///
+/// If the factorization meets a non-positive pivot (`M` not positive
+/// definite, or NaN in the state) or `ws.dof() != robot.dof()`, `qdd_out` is
+/// filled with NaN rather than panicking.
 pub fn forward_dynamics_cholesky<R: RobotDynamics + ?Sized>(
     robot: &R,
     q: &[f64],
@@ -88,5 +179,83 @@ pub fn forward_dynamics_cholesky<R: RobotDynamics + ?Sized>(
     ws: &mut DynamicsWorkspace,
     qdd_out: &mut [f64],
 ) {
-    todo!()
+    let n = robot.dof();
+    debug_check_lengths(n, q, qd, u, qdd_out);
+    if ws.dof != n {
+        qdd_out.fill(f64::NAN);
+        return;
+    }
+    robot.mass_matrix(q, ws.mass.as_mut());
+    robot.coriolis(q, qd, &mut ws.tmp);
+    for (i, (&ui, &hi)) in u.iter().zip(&ws.tmp).enumerate() {
+        ws.rhs[(i, 0)] = ui - hi;
+    }
+    robot.gravity(q, &mut ws.tmp);
+    for (i, &gi) in ws.tmp.iter().enumerate() {
+        ws.rhs[(i, 0)] -= gi;
+    }
+    robot.friction(q, qd, &mut ws.tmp);
+    for (i, &fi) in ws.tmp.iter().enumerate() {
+        ws.rhs[(i, 0)] -= fi;
+    }
+    let factored = llt::factor::cholesky_in_place(
+        ws.mass.as_mut(),
+        Default::default(),
+        Par::Seq,
+        MemStack::new(&mut ws.stack),
+        Default::default(),
+    );
+    if factored.is_err() {
+        qdd_out.fill(f64::NAN);
+        return;
+    }
+    llt::solve::solve_in_place(
+        ws.mass.as_ref(),
+        ws.rhs.as_mut(),
+        Par::Seq,
+        MemStack::new(&mut ws.stack),
+    );
+    for (i, out) in qdd_out.iter_mut().enumerate() {
+        *out = ws.rhs[(i, 0)];
+    }
+}
+
+/// Generic inverse dynamics for any robot (the default of
+/// [`RobotDynamics::inverse_dynamics`]): `u = M(q) qdd + h(q, qd) + G(q) + F(q, qd)`
+/// with `M` built in the workspace. Does not allocate. Fills `u_out` with NaN
+/// if `ws.dof() != robot.dof()`.
+pub fn inverse_dynamics_generic<R: RobotDynamics + ?Sized>(
+    robot: &R,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+    ws: &mut DynamicsWorkspace,
+    u_out: &mut [f64],
+) {
+    let n = robot.dof();
+    debug_check_lengths(n, q, qd, qdd, u_out);
+    if ws.dof != n {
+        u_out.fill(f64::NAN);
+        return;
+    }
+    robot.mass_matrix(q, ws.mass.as_mut());
+    for (i, out) in u_out.iter_mut().enumerate() {
+        let mut acc = 0.0;
+        for (j, &a) in qdd.iter().enumerate() {
+            acc += ws.mass[(i, j)] * a;
+        }
+        *out = acc;
+    }
+    robot.coriolis(q, qd, &mut ws.tmp);
+    for (out, t) in u_out.iter_mut().zip(&ws.tmp) {
+        *out += t;
+    }
+    robot.gravity(q, &mut ws.tmp);
+    for (out, t) in u_out.iter_mut().zip(&ws.tmp) {
+        *out += t;
+    }
+    robot.friction(q, qd, &mut ws.tmp);
+    for (out, t) in u_out.iter_mut().zip(&ws.tmp) {
+        *out += t;
+    }
 }

@@ -1,18 +1,25 @@
 //! # robot-model
 //!
 //! Rigid-body dynamics and kinematics of serial robot manipulators, written so
-//! that controllers and simulators can be reused across robots.
+//! that controllers and simulators can be reused across robots. Two robots are
+//! provided: the paper's three-link cylindrical (R2P) robot
+//! ([`CylindricalRobot`], paper eqs. 29-31) and the classic two-link planar
+//! arm ([`TwoLinkPlanar`]), which proves the traits serve other robots.
 //!
 //! **Key design decision:** robots are described by two small traits,
 //! [`RobotDynamics`] (the terms of `M(q) qdd + C(q, qd) qd + G(q) + F(q, qd) = u`)
 //! and [`Kinematics`] (task-space map, Jacobian, inverse with rates). Every hot
 //! function writes into caller-owned buffers and never allocates; forward and
 //! inverse dynamics of *any* robot go through a reusable [`DynamicsWorkspace`]
-//! (faer Cholesky), and robots with closed forms override them.
+//! (faer in-place Cholesky, scratch allocated once), and robots with closed
+//! forms override them. Parameters are validated once, at construction
+//! ([`ModelError`]); afterwards every dynamics method is infallible, and a
+//! numerical breakdown shows up as NaN (checked by the simulator once per
+//! step), never as a panic.
 //!
-//! CONTRACT NOTE (for parallel development): the trait signatures below are
-//! the workspace-wide contract used by `adaptive-ctrl` tests and `sim`.
-//! Implementations may add items but must not change these signatures.
+//! The Coriolis matrix is the Christoffel one, so `Mdot - 2C` is
+//! skew-symmetric (paper Prop. II), and each robot documents eigenvalue
+//! bounds of `M(q)` ([`RobotDynamics::mass_bounds`], paper Prop. I).
 #![deny(missing_docs)]
 
 mod cylindrical;
@@ -22,7 +29,9 @@ mod kinematics;
 mod two_link;
 
 pub use cylindrical::{CylindricalParams, CylindricalRobot};
-pub use dynamics::{DynamicsWorkspace, RobotDynamics};
+pub use dynamics::{
+    DynamicsWorkspace, RobotDynamics, forward_dynamics_cholesky, inverse_dynamics_generic,
+};
 pub use error::ModelError;
 pub use kinematics::Kinematics;
 pub use two_link::{Elbow, LinkMassModel, TwoLinkParams, TwoLinkPlanar};
