@@ -62,4 +62,7 @@ pub enum SimError {
         #[source]
         source: robot_model::ModelError,
     },
+    /// The scenario was refused before any step (the field, its value and why).
+    #[error(transparent)]
+    Scenario(#[from] crate::scenario::ScenarioError),
 }

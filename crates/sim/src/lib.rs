@@ -32,3 +32,7 @@ pub mod scenario;
 
 pub use error::SimError;
 pub use record::{Recorder, SampleRecord};
+
+// I/O re-exports (scenarios, outputs).
+pub use output::{RunOptions, RunReport, run_scenario};
+pub use scenario::{Scenario, ScenarioError};

@@ -1,5 +1,180 @@
-//! The `sim` command-line tool (filled by the sim issue).
-fn main() {
-    eprintln!("sim: not built yet");
-    std::process::exit(2);
+//! The `sim` command-line tool: run, list and show scenarios.
+//!
+//! A thin layer over the library (`sim::registry`, `sim::scenario`,
+//! `sim::output`). Exit codes: 0 success, 1 run failure or divergence,
+//! 2 bad usage or invalid scenario.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand};
+use sim::scenario::VariantName;
+use sim::{RunOptions, Scenario, SimError, registry, run_scenario};
+
+/// Simulate neural-network adaptive control of robot manipulators.
+///
+/// Without a command, runs the paper scenario (`sim run paper`) and writes
+/// its outputs to out/paper.
+#[derive(Parser, Debug)]
+#[command(name = "sim", version, about, long_about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Run a scenario and write its outputs (time series, summary, figures, index.html).
+    Run(RunArgs),
+    /// List the built-in scenarios.
+    List,
+    /// Print a scenario as resolved TOML (every default explicit); `sim run` accepts it back.
+    Show(ShowArgs),
+}
+
+/// Edits applied to a scenario before it is validated, in this order:
+/// --controller, --duration, then every --set.
+#[derive(Args, Debug, Default)]
+struct Edits {
+    /// Replace the controller by a paper variant.
+    #[arg(long, value_name = "NAME", value_parser = ["nn", "nn-plain", "pd", "pd-smc"])]
+    controller: Option<String>,
+    /// Replace the run length (s); must be a whole number of samples.
+    #[arg(long, value_name = "S")]
+    duration: Option<f64>,
+    /// Set a value by dotted path, e.g. `sim.ts=1e-4`, `controller.nn1.k[0]=50`,
+    /// `plant.friction.viscous=[0.1,0.1,0.1]` (a TOML literal, else a string). Repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+}
+
+#[derive(Args, Debug)]
+struct RunArgs {
+    /// A built-in scenario name (see `sim list`) or a scenario TOML file.
+    scenario: String,
+    #[command(flatten)]
+    edits: Edits,
+    /// Output folder [default: out/<scenario name>].
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Do not draw the SVG figures (nor list them in index.html).
+    #[arg(long)]
+    no_figures: bool,
+    /// Print only where the outputs went.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+#[derive(Args, Debug)]
+struct ShowArgs {
+    /// A built-in scenario name (see `sim list`) or a scenario TOML file.
+    scenario: String,
+    #[command(flatten)]
+    edits: Edits,
+}
+
+/// A failure and its exit code.
+enum Failure {
+    /// Bad usage or invalid scenario: exit 2.
+    Invalid(String),
+    /// The run failed (I/O) or diverged: exit 1.
+    Run(String),
+}
+
+impl From<sim::ScenarioError> for Failure {
+    fn from(e: sim::ScenarioError) -> Self {
+        Failure::Invalid(e.to_string())
+    }
+}
+
+impl From<SimError> for Failure {
+    fn from(e: SimError) -> Self {
+        match e {
+            SimError::Scenario(e) => Failure::Invalid(e.to_string()),
+            other => Failure::Run(other.to_string()),
+        }
+    }
+}
+
+fn load(name: &str, edits: &Edits) -> Result<Scenario, Failure> {
+    let mut s = registry::load(name)?;
+    if let Some(c) = &edits.controller {
+        s = s.with_controller(c.parse::<VariantName>()?);
+    }
+    if let Some(d) = edits.duration {
+        s = s.with_duration(d);
+    }
+    Ok(s.with_sets(&edits.set)?)
+}
+
+fn run(args: &RunArgs) -> Result<(), Failure> {
+    let scenario = load(&args.scenario, &args.edits)?;
+    let opts = RunOptions {
+        out_dir: args.out.clone(),
+        figures: !args.no_figures,
+        html: true,
+    };
+    let report = run_scenario(&scenario, &opts)?;
+    if args.quiet {
+        println!("{}", report.out_dir.display());
+    } else {
+        print!("{}", report.summary_table());
+        println!(
+            "open {} to see the figures and metrics",
+            report.out_dir.join("index.html").display()
+        );
+    }
+    if report.completed() {
+        Ok(())
+    } else {
+        Err(Failure::Run(format!(
+            "scenario `{}` diverged (see {})",
+            report.name,
+            report.out_dir.join("summary.json").display()
+        )))
+    }
+}
+
+fn list() -> Result<(), Failure> {
+    let width = registry::names().iter().map(|n| n.len()).max().unwrap_or(0);
+    for b in registry::BUILT_INS {
+        let description = Scenario::from_toml_str(b.toml).map(|s| s.description)?;
+        println!("{:<width$}  {description}", b.name);
+    }
+    Ok(())
+}
+
+fn show(args: &ShowArgs) -> Result<(), Failure> {
+    let scenario = load(&args.scenario, &args.edits)?;
+    let resolved = scenario.resolved()?;
+    resolved.validate()?;
+    print!("{}", resolved.to_toml_string()?);
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        None => run(&RunArgs {
+            scenario: "paper".into(),
+            edits: Edits::default(),
+            out: None,
+            no_figures: false,
+            quiet: false,
+        }),
+        Some(Command::Run(args)) => run(args),
+        Some(Command::List) => list(),
+        Some(Command::Show(args)) => show(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(Failure::Invalid(msg)) => {
+            eprintln!("error: {msg}");
+            ExitCode::from(2)
+        }
+        Err(Failure::Run(msg)) => {
+            eprintln!("error: {msg}");
+            ExitCode::from(1)
+        }
+    }
 }

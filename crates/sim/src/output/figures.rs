@@ -1,0 +1,586 @@
+//! SVG figures of a run (plotters, SVG backend only: text is emitted as SVG
+//! `<text>` elements, so no font files are needed).
+//!
+//! | file | content (paper figure) |
+//! |---|---|
+//! | `fig3_positions.svg` | task-space coordinates, desired vs actual (Fig. 3) |
+//! | `fig4_errors.svg` | task-space errors `p - p_d`, whole run and last window (Fig. 4) |
+//! | `fig5_path.svg` | the path in the xy plane and an isometric 3-D view (Fig. 5) |
+//! | `fig6_joints.svg` | joint coordinates, desired vs actual (Fig. 6: gamma, psi) |
+//! | `fig7_torques.svg` | the torques (Fig. 7) |
+//! | `adaptation.svg` | `eps_hat` and `|Theta_hat|_F` of each sub-controller |
+
+use std::path::{Path, PathBuf};
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::SimError;
+use crate::output::atomic::write_atomic;
+use crate::output::timeseries::SeriesRecorder;
+
+/// What the figures need to know besides the series.
+#[derive(Debug, Clone)]
+pub struct FigureMeta {
+    /// Scenario name (in captions).
+    pub scenario: String,
+    /// Joint names in order.
+    pub joints: Vec<String>,
+    /// Unit of each joint coordinate (m or rad).
+    pub joint_units: Vec<String>,
+    /// Unit of each joint's torque (N or N m).
+    pub torque_units: Vec<String>,
+    /// Task-axis names in order.
+    pub axes: Vec<String>,
+    /// Sub-controller names (one per adaptive summary).
+    pub controllers: Vec<String>,
+    /// Joints shown in the joint figure (paper: gamma and psi).
+    pub fig6_joints: Vec<usize>,
+    /// Start of the last window (s), for the zoomed error panels.
+    pub window_start_t: f64,
+}
+
+/// Line colours for several series (colour-blind friendly, Okabe-Ito).
+const PALETTE: [RGBColor; 6] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(230, 159, 0),
+    RGBColor(86, 180, 233),
+];
+const ACTUAL: RGBColor = RGBColor(0, 114, 178);
+const DESIRED: RGBColor = RGBColor(0, 0, 0);
+
+#[derive(Clone, Copy)]
+enum Style {
+    /// Thick coloured line (the actual motion).
+    Actual,
+    /// Thin black line on top (the reference).
+    Desired,
+    /// The i-th colour of the palette.
+    Index(usize),
+}
+
+struct Line {
+    label: String,
+    xs: Vec<f64>,
+    ys: Vec<f64>,
+    style: Style,
+}
+
+struct Panel {
+    title: String,
+    x_desc: String,
+    y_desc: String,
+    lines: Vec<Line>,
+    /// Keep one unit in x equal to one unit in y (the xy path).
+    equal_aspect: bool,
+}
+
+fn draw_err<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> SimError {
+    SimError::Io(std::io::Error::other(format!("drawing a figure: {e}")))
+}
+
+/// `[lo, hi]` of the finite values, padded by 5% (never empty).
+fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values.filter(|v| v.is_finite()) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if !(lo <= hi) {
+        return (-1.0, 1.0);
+    }
+    let span = hi - lo;
+    let scale = lo.abs().max(hi.abs());
+    if !(span > 1e-12 * scale) || span == 0.0 {
+        let pad = if scale > 0.0 { 0.05 * scale } else { 1.0 };
+        return (lo - pad, hi + pad);
+    }
+    (lo - 0.05 * span, hi + 0.05 * span)
+}
+
+/// Compact tick labels: 4 significant digits, scientific for tiny or huge.
+fn tick(v: &f64) -> String {
+    let a = v.abs();
+    if *v == 0.0 {
+        "0".into()
+    } else if !(1e-3..1e5).contains(&a) {
+        format!("{v:.1e}")
+    } else {
+        let digits = (3 - a.log10().floor() as i32).clamp(0, 6) as usize;
+        let s = format!("{v:.digits$}");
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    }
+}
+
+fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> Result<(), SimError>
+where
+    DB::ErrorType: 'static,
+{
+    let (mut x0, mut x1) = range(p.lines.iter().flat_map(|l| l.xs.iter().copied()));
+    let (mut y0, mut y1) = range(p.lines.iter().flat_map(|l| l.ys.iter().copied()));
+    if p.equal_aspect {
+        let (w, h) = area.dim_in_pixel();
+        let (w, h) = (
+            (w.saturating_sub(90)).max(1) as f64,
+            (h.saturating_sub(80)).max(1) as f64,
+        );
+        let per_px = ((x1 - x0) / w).max((y1 - y0) / h);
+        let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+        x0 = cx - per_px * w / 2.0;
+        x1 = cx + per_px * w / 2.0;
+        y0 = cy - per_px * h / 2.0;
+        y1 = cy + per_px * h / 2.0;
+    }
+    let mut chart = ChartBuilder::on(area)
+        .caption(&p.title, ("sans-serif", 17))
+        .margin(8)
+        .x_label_area_size(38)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(draw_err)?;
+    chart
+        .configure_mesh()
+        .x_desc(p.x_desc.as_str())
+        .y_desc(p.y_desc.as_str())
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
+        .light_line_style(RGBColor(235, 235, 235))
+        .label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 14))
+        .draw()
+        .map_err(draw_err)?;
+    for line in &p.lines {
+        let style: ShapeStyle = match line.style {
+            Style::Actual => ACTUAL.mix(0.85).stroke_width(3),
+            Style::Desired => DESIRED.stroke_width(1),
+            Style::Index(i) => PALETTE[i % PALETTE.len()].stroke_width(2),
+        };
+        let points: Vec<(f64, f64)> = line
+            .xs
+            .iter()
+            .zip(&line.ys)
+            .filter(|(x, y)| x.is_finite() && y.is_finite())
+            .map(|(&x, &y)| (x, y))
+            .collect();
+        chart
+            .draw_series(LineSeries::new(points, style))
+            .map_err(draw_err)?
+            .label(line.label.as_str())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], style));
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(160, 160, 160))
+        .label_font(("sans-serif", 13))
+        .draw()
+        .map_err(draw_err)?;
+    Ok(())
+}
+
+/// Draw `panels` in a grid of `cols` columns under a caption, into an SVG string.
+fn render(
+    caption: &str,
+    cols: usize,
+    panel_size: (u32, u32),
+    panels: &[Panel],
+) -> Result<String, SimError> {
+    let cols = cols.max(1);
+    let rows = panels.len().div_ceil(cols).max(1);
+    let size = (panel_size.0 * cols as u32, panel_size.1 * rows as u32 + 36);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let root = root.titled(caption, ("sans-serif", 20)).map_err(draw_err)?;
+        let areas = root.split_evenly((rows, cols));
+        for (area, panel) in areas.iter().zip(panels) {
+            draw_panel(area, panel)?;
+        }
+        root.present().map_err(draw_err)?;
+    }
+    Ok(svg)
+}
+
+/// The isometric view of a 3-D path: each axis normalized to its own range
+/// (so a flat circle and a long stroke both fill the box), then projected
+/// with `X = (x - y) cos 30°`, `Y = z + (x + y) sin 30°`.
+fn draw_iso<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    axes: &[String],
+    actual: [&[f64]; 3],
+    desired: [&[f64]; 3],
+) -> Result<(), SimError>
+where
+    DB::ErrorType: 'static,
+{
+    let ranges: Vec<(f64, f64)> = (0..3)
+        .map(|i| range(actual[i].iter().chain(desired[i]).copied()))
+        .collect();
+    let norm = |i: usize, v: f64| (v - ranges[i].0) / (ranges[i].1 - ranges[i].0);
+    let (c, s) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
+    let proj = |x: f64, y: f64, z: f64| ((x - y) * c, z + (x + y) * s);
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 17))
+        .margin(8)
+        .build_cartesian_2d(-1.0..1.0, -0.15..2.1)
+        .map_err(draw_err)?;
+    // The box.
+    let corners = [0.0, 1.0];
+    let grey = RGBColor(190, 190, 190).stroke_width(1);
+    for &a in &corners {
+        for &b in &corners {
+            for seg in [
+                [(0.0, a, b), (1.0, a, b)],
+                [(a, 0.0, b), (a, 1.0, b)],
+                [(a, b, 0.0), (a, b, 1.0)],
+            ] {
+                let pts: Vec<(f64, f64)> = seg.iter().map(|&(x, y, z)| proj(x, y, z)).collect();
+                chart
+                    .draw_series(LineSeries::new(pts, grey))
+                    .map_err(draw_err)?;
+            }
+        }
+    }
+    // Axis labels with their ranges, at the far end of each axis from the origin corner.
+    let label_style = ("sans-serif", 13).into_font().color(&BLACK);
+    for (i, at) in [
+        (0usize, (1.08, 0.0, 0.0)),
+        (1, (0.0, 1.08, 0.0)),
+        (2, (0.0, 0.0, 1.05)),
+    ] {
+        let (x, y) = proj(at.0, at.1, at.2);
+        let text = format!(
+            "{} [{} .. {}] m",
+            axes[i],
+            tick(&ranges[i].0),
+            tick(&ranges[i].1)
+        );
+        chart
+            .draw_series(std::iter::once(Text::new(
+                text,
+                (x, y),
+                label_style.clone(),
+            )))
+            .map_err(draw_err)?;
+    }
+    for (data, style, label) in [
+        (actual, ACTUAL.mix(0.85).stroke_width(3), "actual"),
+        (desired, DESIRED.stroke_width(1), "desired"),
+    ] {
+        let pts: Vec<(f64, f64)> = (0..data[0].len().min(data[1].len()).min(data[2].len()))
+            .map(|k| {
+                proj(
+                    norm(0, data[0][k]),
+                    norm(1, data[1][k]),
+                    norm(2, data[2][k]),
+                )
+            })
+            .filter(|(x, y)| x.is_finite() && y.is_finite())
+            .collect();
+        chart
+            .draw_series(LineSeries::new(pts, style))
+            .map_err(draw_err)?
+            .label(label)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], style));
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(160, 160, 160))
+        .label_font(("sans-serif", 13))
+        .draw()
+        .map_err(draw_err)?;
+    Ok(())
+}
+
+fn desired_vs_actual(
+    title: String,
+    t: &[f64],
+    actual: Vec<f64>,
+    desired: Vec<f64>,
+    name: &str,
+    unit: &str,
+) -> Panel {
+    Panel {
+        title,
+        x_desc: "t (s)".into(),
+        y_desc: format!("{name} ({unit})"),
+        lines: vec![
+            Line {
+                label: format!("{name} actual"),
+                xs: t.to_vec(),
+                ys: actual,
+                style: Style::Actual,
+            },
+            Line {
+                label: format!("{name}_d desired"),
+                xs: t.to_vec(),
+                ys: desired,
+                style: Style::Desired,
+            },
+        ],
+        equal_aspect: false,
+    }
+}
+
+/// Write every figure into `dir`; returns the files written. With fewer
+/// than two logged rows nothing is drawn.
+pub fn write_figures(
+    dir: &Path,
+    series: &SeriesRecorder,
+    meta: &FigureMeta,
+) -> Result<Vec<PathBuf>, SimError> {
+    if series.len() < 2 {
+        return Ok(Vec::new());
+    }
+    let t = series.column("t");
+    let mut files = Vec::new();
+    let mut save = |name: &str, svg: String| -> Result<(), SimError> {
+        files.push(write_atomic(&dir.join(name), svg.as_bytes())?);
+        Ok(())
+    };
+    let wide = (960, 250);
+    let letter = |i: usize| (b'a' + (i % 26) as u8) as char;
+
+    // Fig. 3: task-space coordinates.
+    let panels: Vec<Panel> = meta
+        .axes
+        .iter()
+        .enumerate()
+        .map(|(i, a)| {
+            desired_vs_actual(
+                format!("({}) {a}(t)", letter(i)),
+                &t,
+                series.column(a),
+                series.column(&format!("{a}_d")),
+                a,
+                "m",
+            )
+        })
+        .collect();
+    save(
+        "fig3_positions.svg",
+        render(
+            &format!(
+                "{}: task-space trajectories, desired vs actual (Fig. 3)",
+                meta.scenario
+            ),
+            1,
+            wide,
+            &panels,
+        )?,
+    )?;
+
+    // Fig. 4: task-space errors, whole run and zoom on the last window.
+    let mut panels = Vec::new();
+    let zoom: Vec<usize> = (0..t.len())
+        .filter(|&k| t[k] >= meta.window_start_t)
+        .collect();
+    for (i, a) in meta.axes.iter().enumerate() {
+        let e = series.column(&format!("e_p_{a}"));
+        panels.push(Panel {
+            title: format!("({}) {a} error, whole run", letter(2 * i)),
+            x_desc: "t (s)".into(),
+            y_desc: format!("{a} - {a}_d (m)"),
+            lines: vec![Line {
+                label: format!("{a} - {a}_d"),
+                xs: t.clone(),
+                ys: e.clone(),
+                style: Style::Index(1),
+            }],
+            equal_aspect: false,
+        });
+        panels.push(Panel {
+            title: format!(
+                "({}) {a} error, t >= {} s",
+                letter(2 * i + 1),
+                tick(&meta.window_start_t)
+            ),
+            x_desc: "t (s)".into(),
+            y_desc: format!("{a} - {a}_d (m)"),
+            lines: vec![Line {
+                label: format!("{a} - {a}_d"),
+                xs: zoom.iter().map(|&k| t[k]).collect(),
+                ys: zoom.iter().map(|&k| e[k]).collect(),
+                style: Style::Index(1),
+            }],
+            equal_aspect: false,
+        });
+    }
+    save(
+        "fig4_errors.svg",
+        render(
+            &format!("{}: task-space tracking errors (Fig. 4)", meta.scenario),
+            2,
+            (480, 250),
+            &panels,
+        )?,
+    )?;
+
+    // Fig. 5: the path in the xy plane and in 3-D.
+    if meta.axes.len() >= 2 {
+        let (ax, ay) = (&meta.axes[0], &meta.axes[1]);
+        let xy = Panel {
+            title: format!("(a) path in the {ax}{ay} plane (top view)"),
+            x_desc: format!("{ax} (m)"),
+            y_desc: format!("{ay} (m)"),
+            lines: vec![
+                Line {
+                    label: "actual".into(),
+                    xs: series.column(ax),
+                    ys: series.column(ay),
+                    style: Style::Actual,
+                },
+                Line {
+                    label: "desired".into(),
+                    xs: series.column(&format!("{ax}_d")),
+                    ys: series.column(&format!("{ay}_d")),
+                    style: Style::Desired,
+                },
+            ],
+            equal_aspect: true,
+        };
+        let mut svg = String::new();
+        {
+            let three_d = meta.axes.len() >= 3;
+            let size = if three_d { (1040, 520) } else { (560, 520) };
+            let root = SVGBackend::with_string(&mut svg, (size.0, size.1 + 36)).into_drawing_area();
+            root.fill(&WHITE).map_err(draw_err)?;
+            let root = root
+                .titled(
+                    &format!("{}: the path followed (Fig. 5)", meta.scenario),
+                    ("sans-serif", 20),
+                )
+                .map_err(draw_err)?;
+            if three_d {
+                let (left, right) = root.split_horizontally(520);
+                draw_panel(&left, &xy)?;
+                let cols: Vec<Vec<f64>> = meta.axes[..3].iter().map(|a| series.column(a)).collect();
+                let dcols: Vec<Vec<f64>> = meta.axes[..3]
+                    .iter()
+                    .map(|a| series.column(&format!("{a}_d")))
+                    .collect();
+                draw_iso(
+                    &right,
+                    "(b) three-dimensional view (isometric, axes normalized)",
+                    &meta.axes,
+                    [&cols[0], &cols[1], &cols[2]],
+                    [&dcols[0], &dcols[1], &dcols[2]],
+                )?;
+            } else {
+                draw_panel(&root, &xy)?;
+            }
+            root.present().map_err(draw_err)?;
+        }
+        save("fig5_path.svg", svg)?;
+    }
+
+    // Fig. 6: joint coordinates.
+    let panels: Vec<Panel> = meta
+        .fig6_joints
+        .iter()
+        .enumerate()
+        .map(|(i, &j)| {
+            let name = &meta.joints[j];
+            desired_vs_actual(
+                format!("({}) {name}(t)", letter(i)),
+                &t,
+                series.column(&format!("q_{name}")),
+                series.column(&format!("q_d_{name}")),
+                name,
+                &meta.joint_units[j],
+            )
+        })
+        .collect();
+    save(
+        "fig6_joints.svg",
+        render(
+            &format!(
+                "{}: joint coordinates, desired vs actual (Fig. 6)",
+                meta.scenario
+            ),
+            1,
+            wide,
+            &panels,
+        )?,
+    )?;
+
+    // Fig. 7: torques.
+    let panels: Vec<Panel> = meta
+        .joints
+        .iter()
+        .enumerate()
+        .map(|(j, name)| Panel {
+            title: format!("({}) u_{name}(t)", letter(j)),
+            x_desc: "t (s)".into(),
+            y_desc: format!("u_{name} ({})", meta.torque_units[j]),
+            lines: vec![Line {
+                label: format!("u_{name}"),
+                xs: t.clone(),
+                ys: series.column(&format!("u_{name}")),
+                style: Style::Index(j),
+            }],
+            equal_aspect: false,
+        })
+        .collect();
+    save(
+        "fig7_torques.svg",
+        render(
+            &format!("{}: controller output torques (Fig. 7)", meta.scenario),
+            1,
+            wide,
+            &panels,
+        )?,
+    )?;
+
+    // Adaptation.
+    let lines = |prefix: &str| -> Vec<Line> {
+        meta.controllers
+            .iter()
+            .enumerate()
+            .map(|(i, c)| Line {
+                label: c.clone(),
+                xs: t.clone(),
+                ys: series.column(&format!("{prefix}{c}")),
+                style: Style::Index(i),
+            })
+            .collect()
+    };
+    let panels = vec![
+        Panel {
+            title: "(a) sliding gain estimate eps_hat".into(),
+            x_desc: "t (s)".into(),
+            y_desc: "eps_hat (N or N m)".into(),
+            lines: lines("eps_hat_"),
+            equal_aspect: false,
+        },
+        Panel {
+            title: "(b) network weights |Theta_hat|_F".into(),
+            x_desc: "t (s)".into(),
+            y_desc: "|Theta_hat|_F".into(),
+            lines: lines("theta_norm_"),
+            equal_aspect: false,
+        },
+    ];
+    save(
+        "adaptation.svg",
+        render(
+            &format!("{}: adaptation of each sub-controller", meta.scenario),
+            1,
+            wide,
+            &panels,
+        )?,
+    )?;
+    Ok(files)
+}
