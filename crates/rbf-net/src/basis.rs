@@ -1,4 +1,19 @@
 //! Basis-function vectors `Y(x)`.
+//!
+//! # The direct formula
+//!
+//! Every Gaussian of this module is, by definition, the *direct formula*
+//! evaluated in this order (so that it is reproducible to the bit):
+//!
+//! ```text
+//! y = exp( (x - c)^2 * (-(1 / (2 s^2))) )        (separable, one input)
+//! y = exp( sum_i (x_i - c_i)^2 * (-(1 / (2 s^2))) )   (joint, summed in input order)
+//! ```
+//!
+//! [`SeparableGaussian`] may evaluate faster (see its docs); its result stays
+//! within `1e-13` relative of the direct formula.
+
+use crate::RbfError;
 
 /// A vector of basis functions `Y: R^n_inputs -> R^n_basis`.
 /// `eval` must not allocate. Callers guarantee slice lengths (debug-asserted).
@@ -11,23 +26,867 @@ pub trait Basis {
     fn eval(&self, x: &[f64], out: &mut [f64]);
 }
 
+/// Smallest accepted squared width `s^2` of a Gaussian. Below it,
+/// `1 / (2 s^2)` exceeds `5e11` and the basis is numerically a set of spikes:
+/// almost certainly a unit mistake, so it is rejected.
+pub const MIN_WIDTH_SQUARED: f64 = 1e-12;
+
+/// Validate one width (a standard deviation `s`).
+fn check_width(field: &'static str, s: f64) -> Result<(), RbfError> {
+    if !(s.is_finite() && s > 0.0 && s * s >= MIN_WIDTH_SQUARED && (s * s).is_finite()) {
+        return Err(RbfError::InvalidParameter {
+            field,
+            value: s,
+            reason: "a width is a standard deviation s: finite, > 0, with s^2 >= 1e-12",
+        });
+    }
+    Ok(())
+}
+
+/// Validate one centre coordinate.
+fn check_mean(field: &'static str, c: f64) -> Result<(), RbfError> {
+    if !c.is_finite() {
+        return Err(RbfError::InvalidParameter {
+            field,
+            value: c,
+            reason: "must be finite",
+        });
+    }
+    Ok(())
+}
+
+/// `-(1 / (2 s^2))`, the factor of the direct formula.
+#[inline]
+fn neg_inv_two_s2(s: f64) -> f64 {
+    -(1.0 / (2.0 * s * s))
+}
+
+/// The direct formula for one input (module docs).
+#[inline(always)]
+fn gauss(x: f64, c: f64, neg_inv: f64) -> f64 {
+    let d = x - c;
+    (d * d * neg_inv).exp()
+}
+
+/// `n` points evenly spaced over `lo..=hi`, endpoints exact
+/// (`c_j = ((n-1-j) lo + j hi) / (n-1)`); one point is the midpoint.
+fn linspace(field_lo: &'static str, lo: f64, hi: f64, n: usize) -> Result<Vec<f64>, RbfError> {
+    check_mean(field_lo, lo)?;
+    check_mean("hi", hi)?;
+    if n == 0 {
+        return Err(RbfError::InvalidSize {
+            field: "n_per_input",
+            value: 0,
+            reason: "at least one Gaussian per input is needed",
+        });
+    }
+    if n == 1 {
+        return Ok(vec![0.5 * lo + 0.5 * hi]);
+    }
+    // Both are finite here.
+    if hi <= lo {
+        return Err(RbfError::InvalidParameter {
+            field: "hi",
+            value: hi,
+            reason: "must exceed lo when there is more than one mean",
+        });
+    }
+    let den = (n - 1) as f64;
+    // The exact form gives e.g. exactly the integers for -5..5 in 11 steps;
+    // if it overflows (|lo|, |hi| near f64::MAX), divide first.
+    let exact: Vec<f64> = (0..n)
+        .map(|j| (((n - 1 - j) as f64) * lo + (j as f64) * hi) / den)
+        .collect();
+    if exact.iter().all(|c| c.is_finite()) {
+        return Ok(exact);
+    }
+    Ok((0..n)
+        .map(|j| (((n - 1 - j) as f64) / den) * lo + ((j as f64) / den) * hi)
+        .collect())
+}
+
+// ---------------------------------------------------------------------------
+// Fast exponentials for small arguments.
+// ---------------------------------------------------------------------------
+
+/// `1 / k!` for `k = 0..=17` (successive division; the rounding of the
+/// higher coefficients is irrelevant because they multiply `t^k <= 8^-k`).
+const INV_FACT: [f64; 18] = {
+    let mut t = [1.0f64; 18];
+    let mut k = 1;
+    while k < 18 {
+        t[k] = t[k - 1] / k as f64;
+        k += 1;
+    }
+    t
+};
+
+/// Largest argument `|t|` for which a Taylor polynomial replaces `exp`.
+/// Up to `1/8` the Horner evaluation `1 + t (1 + t/2 (...))` has a rounding
+/// error of at most about one ulp (the last addition `1 + small` rounds once,
+/// everything before it contributes at most `|t|` times a few ulp).
+const MAX_TAYLOR_ARG: f64 = 0.125;
+
+/// Bound on the relative truncation error accepted for a Taylor polynomial:
+/// `2^-55`, a quarter of the unit roundoff.
+const TRUNCATION_TOL: f64 = 2.7755575615628914e-17;
+
+/// How `exp(t)` is evaluated for arguments bounded by a known `r`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum ExpKernel {
+    /// Taylor polynomial of the given degree (1..=16), Horner scheme.
+    Taylor(u8),
+    /// The standard library's `exp`.
+    Libm,
+}
+
+/// `T_N(t) = sum_{k<=N} t^k / k!` by Horner, fully unrolled.
+#[inline(always)]
+fn exp_taylor<const N: usize>(t: f64) -> f64 {
+    let mut p = INV_FACT[N];
+    let mut k = N;
+    while k > 0 {
+        k -= 1;
+        p = p * t + INV_FACT[k];
+    }
+    p
+}
+
+/// `(T_N(t), T_N(-t))` through the even/odd split `T_N(+-t) = E(t^2) +- t O(t^2)`:
+/// both for the price of one polynomial.
+#[inline(always)]
+fn exp_pair_taylor<const N: usize>(t: f64) -> (f64, f64) {
+    let s = t * t;
+    let ne = N / 2;
+    let mut ev = INV_FACT[2 * ne];
+    let mut j = ne;
+    while j > 0 {
+        j -= 1;
+        ev = ev * s + INV_FACT[2 * j];
+    }
+    let od = if N >= 1 {
+        let no = (N - 1) / 2;
+        let mut o = INV_FACT[2 * no + 1];
+        let mut j = no;
+        while j > 0 {
+            j -= 1;
+            o = o * s + INV_FACT[2 * j + 1];
+        }
+        o * t
+    } else {
+        0.0
+    };
+    (ev + od, ev - od)
+}
+
+macro_rules! dispatch_degree {
+    ($d:expr, $f:ident, $t:expr, $($n:literal)*) => {
+        match $d {
+            $( $n => $f::<$n>($t), )*
+            _ => $f::<16>($t),
+        }
+    };
+}
+
+impl ExpKernel {
+    /// Choose the cheapest evaluation of `exp(t)` for `|t| <= r`.
+    ///
+    /// Lagrange remainder: for `|t| <= r`,
+    /// `|exp(t) - T_N(t)| <= r^(N+1) / (N+1)! * e^r`, and `exp(t) >= e^-r`, so
+    /// the relative truncation error is at most `r^(N+1) e^(2r) / (N+1)!`.
+    /// The smallest `N <= 16` that brings this below [`TRUNCATION_TOL`]
+    /// (`2^-55`) is chosen; with the rounding of Horner's scheme (about one
+    /// ulp for `r <= 1/8`) the result is within about 1.3 ulp of `exp(t)`.
+    /// Paper basis: `r = 1/72` gives `N = 6` (bound `2.0e-17`),
+    /// `r = 1/18` gives `N = 8` (bound `1.6e-17`).
+    fn for_max_arg(r: f64) -> Self {
+        if !(0.0..=MAX_TAYLOR_ARG).contains(&r) {
+            return ExpKernel::Libm;
+        }
+        let growth = (2.0 * r).exp();
+        let mut rk = r; // r^(N+1) for N = 0
+        for n in 1..=16u8 {
+            rk *= r;
+            if rk * growth * INV_FACT[usize::from(n) + 1] <= TRUNCATION_TOL {
+                return ExpKernel::Taylor(n);
+            }
+        }
+        ExpKernel::Libm
+    }
+
+    /// `exp(t)`.
+    #[inline(always)]
+    fn exp(self, t: f64) -> f64 {
+        match self {
+            ExpKernel::Taylor(d) => {
+                dispatch_degree!(d, exp_taylor, t, 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15)
+            }
+            ExpKernel::Libm => t.exp(),
+        }
+    }
+
+    /// `(exp(t), exp(-t))`.
+    #[inline(always)]
+    fn exp_pair(self, t: f64) -> (f64, f64) {
+        match self {
+            ExpKernel::Taylor(d) => {
+                dispatch_degree!(d, exp_pair_taylor, t, 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15)
+            }
+            ExpKernel::Libm => (t.exp(), (-t).exp()),
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Separable Gaussians.
+// ---------------------------------------------------------------------------
+
+/// Largest exponent `a dc^2 k^2` (with `a = 1/(2 s^2)`) of a factor `g_k` used by
+/// the recurrence; farther Gaussians (values below about `e^-64`) are
+/// evaluated by the direct formula. This caps the part of the error that grows
+/// with the exponent (see [`SeparableGaussian`]).
+const MAX_RECURRENCE_EXPONENT: f64 = 64.0;
+/// Longest run `|k|` of the recurrence `E1 E2^k g_k` (its rounding error grows
+/// linearly in `k`).
+const MAX_RECURRENCE_STEPS: usize = 64;
+/// Relative tolerance on the spacing for a grid to count as evenly spaced.
+const SPACING_TOL: f64 = 1e-12;
+/// Largest accepted perturbation of the exponent caused by the means deviating
+/// from an exact arithmetic progression.
+const MEAN_DEVIATION_TOL: f64 = 1e-14;
+/// Safety factor on the bounds of `|u|` (rounding of the nearest-mean index).
+const ARG_MARGIN: f64 = 1.0 + 1e-6;
+
+/// Precomputed data of the recurrence for one evenly spaced input.
+#[derive(Debug, Clone)]
+struct UniformGrid {
+    /// First mean `c_0`.
+    c0: f64,
+    /// `1 / dc`.
+    inv_dc: f64,
+    /// `n - 1/2`: `x` is inside the grid's cells when `(x - c_0)/dc` lies in
+    /// `[-1/2, n - 1/2]`.
+    r_max: f64,
+    /// `-(1/(2 s^2))`.
+    neg_a: f64,
+    /// `dc / s^2` (so `E2 = exp(b u)`).
+    b: f64,
+    /// `g_k = exp(-k^2 dc^2 / (2 s^2))`, `k = 0..=k_rec`.
+    g: Vec<f64>,
+    /// Longest run of the recurrence from the nearest mean.
+    k_rec: usize,
+    /// Kernel for `E1 = exp(-u^2/(2 s^2))`, `|u| <= dc/2`.
+    e1: ExpKernel,
+    /// Kernel for `E2 = exp(u dc / s^2)` and its inverse.
+    e2: ExpKernel,
+}
+
+impl UniformGrid {
+    /// Detect an evenly spaced, equal-width input and precompute its data.
+    fn detect(means: &[f64], widths: &[f64]) -> Option<Self> {
+        let n = means.len();
+        if n < 2 {
+            return None;
+        }
+        let s = widths[0];
+        if widths.iter().any(|w| w.to_bits() != s.to_bits()) {
+            return None;
+        }
+        let span = means[n - 1] - means[0];
+        let dc = span / (n - 1) as f64;
+        if !(dc.is_finite() && dc > 0.0) {
+            return None;
+        }
+        if means
+            .windows(2)
+            .any(|w| (w[1] - w[0] - dc).abs() > SPACING_TOL * dc)
+        {
+            return None;
+        }
+        let neg_a = neg_inv_two_s2(s);
+        let a = -neg_a;
+        let q = a * dc * dc;
+        let k_exp = (MAX_RECURRENCE_EXPONENT / q).sqrt().floor();
+        let k_rec = if k_exp.is_finite() {
+            (k_exp.min(MAX_RECURRENCE_STEPS as f64) as usize).min(n - 1)
+        } else {
+            (n - 1).min(MAX_RECURRENCE_STEPS)
+        };
+        if k_rec == 0 {
+            return None;
+        }
+        // The recurrence places the Gaussian m+k at c_m + k dc instead of
+        // c_{m+k}; the difference is at most 2 * max_j |c_j - (c_0 + j dc)|
+        // and perturbs the exponent by at most 2 a |x - c| * that, with
+        // |x - c| <= (k_rec + 1/2) dc.
+        let dev = means
+            .iter()
+            .enumerate()
+            .map(|(j, &c)| (c - (means[0] + j as f64 * dc)).abs())
+            .fold(0.0, f64::max);
+        if 4.0 * a * (k_rec as f64 + 0.5) * dc * dev > MEAN_DEVIATION_TOL {
+            return None;
+        }
+        let g = (0..=k_rec)
+            .map(|k| {
+                let kd = k as f64 * dc;
+                (kd * kd * neg_a).exp()
+            })
+            .collect();
+        Some(UniformGrid {
+            c0: means[0],
+            inv_dc: 1.0 / dc,
+            r_max: n as f64 - 0.5,
+            neg_a,
+            b: dc / (s * s),
+            g,
+            k_rec,
+            e1: ExpKernel::for_max_arg(0.25 * q * ARG_MARGIN),
+            e2: ExpKernel::for_max_arg(q * ARG_MARGIN),
+        })
+    }
+}
+
+/// One input of a [`SeparableGaussian`].
+#[derive(Debug, Clone)]
+struct InputBlock {
+    /// Index of this input's first Gaussian in `Y`.
+    offset: usize,
+    /// Means `c_ij`.
+    means: Vec<f64>,
+    /// `-(1/(2 s_ij^2))`.
+    neg_inv: Vec<f64>,
+    /// `Y` rows for `x_i = -1, 0, 1` (3 n values), by the direct formula.
+    cached: Vec<f64>,
+    /// Recurrence data if the means are evenly spaced with one width.
+    uniform: Option<UniformGrid>,
+}
+
+impl InputBlock {
+    fn new(offset: usize, means: &[f64], widths: &[f64]) -> Self {
+        let neg_inv: Vec<f64> = widths.iter().map(|&s| neg_inv_two_s2(s)).collect();
+        let mut cached = Vec::with_capacity(3 * means.len());
+        for x in [-1.0, 0.0, 1.0] {
+            cached.extend(means.iter().zip(&neg_inv).map(|(&c, &k)| gauss(x, c, k)));
+        }
+        InputBlock {
+            offset,
+            means: means.to_vec(),
+            neg_inv,
+            cached,
+            uniform: UniformGrid::detect(means, widths),
+        }
+    }
+
+    /// Direct formula for Gaussians `range` of this input.
+    #[inline(always)]
+    fn eval_direct(&self, x: f64, out: &mut [f64], range: core::ops::Range<usize>) {
+        for j in range {
+            out[j] = gauss(x, self.means[j], self.neg_inv[j]);
+        }
+    }
+
+    /// Evaluate this input's Gaussians into `out` (length `n` of this input).
+    #[inline(always)]
+    fn eval(&self, x: f64, out: &mut [f64]) {
+        let n = self.means.len();
+        debug_assert_eq!(out.len(), n);
+        // Inputs that take few values (sgn(qd)): cached rows.
+        let row = if x == 0.0 {
+            Some(n)
+        } else if x == 1.0 {
+            Some(2 * n)
+        } else if x == -1.0 {
+            Some(0)
+        } else {
+            None
+        };
+        if let Some(start) = row {
+            out.copy_from_slice(&self.cached[start..start + n]);
+            return;
+        }
+        if let Some(ug) = &self.uniform {
+            let r = (x - ug.c0) * ug.inv_dc;
+            // Also false for NaN: the direct formula then propagates it.
+            if r >= -0.5 && r <= ug.r_max {
+                let m = ((r + 0.5) as usize).min(n - 1);
+                self.eval_recurrence(ug, x, m, out);
+                return;
+            }
+        }
+        self.eval_direct(x, out, 0..n);
+    }
+
+    /// `y_{m+k} = E1 E2^k g_k` around the nearest mean `m` (see
+    /// [`SeparableGaussian`]).
+    #[inline(always)]
+    fn eval_recurrence(&self, ug: &UniformGrid, x: f64, m: usize, out: &mut [f64]) {
+        let n = self.means.len();
+        let u = x - self.means[m];
+        let e1 = ug.e1.exp(ug.neg_a * u * u);
+        let (e2, e2_inv) = ug.e2.exp_pair(ug.b * u);
+        out[m] = e1;
+        let kf = (n - 1 - m).min(ug.k_rec);
+        let mut p = e1;
+        for k in 1..=kf {
+            p *= e2;
+            out[m + k] = p * ug.g[k];
+        }
+        let kb = m.min(ug.k_rec);
+        let mut p = e1;
+        for k in 1..=kb {
+            p *= e2_inv;
+            out[m - k] = p * ug.g[k];
+        }
+        if m + kf + 1 < n {
+            self.eval_direct(x, out, m + kf + 1..n);
+        }
+        if kb < m {
+            self.eval_direct(x, out, 0..m - kb);
+        }
+    }
+}
+
 /// Per-input (separable) Gaussians, stacked input-major:
 /// `Y = [y_11 .. y_1m, y_21 .. y_2m, ...]`, `y_ij = exp(-(x_i - c_ij)^2 / (2 s_ij^2))`.
 /// The paper's basis: `SeparableGaussian::uniform_grid(8, -5.0, 5.0, 11, 3.0)`.
+///
+/// # Evaluation
+///
+/// For each input, in this order:
+///
+/// 1. **Cached rows.** If `x_i` is exactly `-1.0`, `0.0` or `1.0` (the values
+///    of `sgn(qd)`), the row computed at construction by the direct formula is
+///    copied (bit-identical to the direct formula).
+/// 2. **Recurrence** (evenly spaced means, one width `s` per input, detected
+///    at construction: every gap equals `dc` within `1e-12` relative).
+///    With `m` the mean nearest `x_i` and `u = x_i - c_m` (`|u| <= dc/2` inside
+///    the grid), `y_{m+k} = E1 E2^k g_k` where `E1 = exp(-u^2/(2s^2))`,
+///    `E2 = exp(u dc/s^2)` and `g_k = exp(-k^2 dc^2/(2s^2))` is precomputed;
+///    `E2^-1` comes with `E2` from the even/odd split of one polynomial. For
+///    the small arguments `|u^2/(2s^2)| <= dc^2/(8s^2)` and
+///    `|u dc/s^2| <= dc^2/(2s^2)` (paper: `1/72` and `1/18`) a Taylor
+///    polynomial whose degree is chosen at construction replaces `exp`
+///    (truncation below `2^-55`, see the proof at `ExpKernel::for_max_arg`);
+///    for larger arguments `exp` is called twice per input instead of `n`
+///    times. Gaussians with `k^2 dc^2 / (2 s^2) > 64` (values below about
+///    `e^-64`) or `|k| > 64` use the direct formula.
+/// 3. **Direct formula** otherwise (`x_i` outside the grid's cells, uneven
+///    means, different widths, non-finite `x_i`: NaN propagates, infinities give 0).
+///
+/// # Accuracy of the recurrence (relative to the direct formula)
+///
+/// Worst-case sum, in units of `u = 2^-53`: the direct formula's own rounding
+/// of its exponent `T <= 64 (1 + 1/(2k))^2 <= 144` (about `2 T u`, `<= 3.2e-14`),
+/// the same for `g_k` (`<= 1.4e-14`), the power chain (`k (1.3 + 0.5) u` plus
+/// `E1`, `<= 1.3e-14` for `k <= 64`), and the means' deviation from an exact
+/// progression (gated at `1e-14`): below `7e-14`, inside the `1e-13` the
+/// property tests check.
+#[derive(Debug, Clone)]
 pub struct SeparableGaussian {
-    // Implementation-defined.
+    means: Vec<Vec<f64>>,
+    widths: Vec<Vec<f64>>,
+    inputs: Vec<InputBlock>,
+    n_basis: usize,
 }
+
+impl SeparableGaussian {
+    /// A separable basis from per-input means `c_ij` and widths (standard
+    /// deviations `s_ij`, same shape as `means`). Input `i` contributes
+    /// `means[i].len()` Gaussians; `Y` stacks them input-major.
+    ///
+    /// Errors: no inputs or an input without Gaussians ([`RbfError::InvalidSize`]),
+    /// shapes of `widths` and `means` differ ([`RbfError::DimensionMismatch`]),
+    /// a non-finite mean or an invalid width ([`RbfError::InvalidParameter`]).
+    pub fn new(means: Vec<Vec<f64>>, widths: Vec<Vec<f64>>) -> Result<Self, RbfError> {
+        if means.is_empty() {
+            return Err(RbfError::InvalidSize {
+                field: "means",
+                value: 0,
+                reason: "at least one input is needed",
+            });
+        }
+        if widths.len() != means.len() {
+            return Err(RbfError::DimensionMismatch {
+                field: "widths",
+                expected: means.len(),
+                found: widths.len(),
+            });
+        }
+        for (m, w) in means.iter().zip(&widths) {
+            if m.is_empty() {
+                return Err(RbfError::InvalidSize {
+                    field: "means",
+                    value: 0,
+                    reason: "every input needs at least one Gaussian",
+                });
+            }
+            if w.len() != m.len() {
+                return Err(RbfError::DimensionMismatch {
+                    field: "widths",
+                    expected: m.len(),
+                    found: w.len(),
+                });
+            }
+            for &c in m {
+                check_mean("means", c)?;
+            }
+            for &s in w {
+                check_width("widths", s)?;
+            }
+        }
+        let mut offset = 0;
+        let inputs = means
+            .iter()
+            .zip(&widths)
+            .map(|(m, w)| {
+                let b = InputBlock::new(offset, m, w);
+                offset += m.len();
+                b
+            })
+            .collect();
+        Ok(SeparableGaussian {
+            means,
+            widths,
+            inputs,
+            n_basis: offset,
+        })
+    }
+
+    /// `n_per_input` Gaussians per input with means evenly spaced over
+    /// `lo..=hi` (endpoints exact; a single mean sits at the midpoint) and one
+    /// width `s` (standard deviation) for all.
+    ///
+    /// Errors: `n_inputs == 0` or `n_per_input == 0` ([`RbfError::InvalidSize`]),
+    /// non-finite `lo`/`hi`, `hi <= lo` with more than one mean, invalid `s`
+    /// ([`RbfError::InvalidParameter`]).
+    pub fn uniform_grid(
+        n_inputs: usize,
+        lo: f64,
+        hi: f64,
+        n_per_input: usize,
+        s: f64,
+    ) -> Result<Self, RbfError> {
+        if n_inputs == 0 {
+            return Err(RbfError::InvalidSize {
+                field: "n_inputs",
+                value: 0,
+                reason: "at least one input is needed",
+            });
+        }
+        let means = linspace("lo", lo, hi, n_per_input)?;
+        check_width("s", s)?;
+        let widths = vec![s; n_per_input];
+        Self::new(vec![means; n_inputs], vec![widths; n_inputs])
+    }
+
+    /// The paper's basis (PAPER_SCENARIO.md "Basis"):
+    /// `uniform_grid(n_inputs, -5.0, 5.0, 11, 3.0)`, i.e. eleven Gaussians per
+    /// input with means `-5, -4, ..., 5` and standard deviation `s = 3`.
+    ///
+    /// The paper states the widths (3) and the count (eleven per input) but
+    /// its table of means is missing from the text; these means are this
+    /// project's reconstruction.
+    ///
+    /// # Panics
+    /// Panics if `n_inputs == 0` (the only invalid input here). Paper: 8 for
+    /// NN1, 4 for NN2.
+    pub fn paper(n_inputs: usize) -> Self {
+        match Self::uniform_grid(n_inputs, -5.0, 5.0, 11, 3.0) {
+            Ok(b) => b,
+            Err(e) => panic!("SeparableGaussian::paper({n_inputs}): {e}"),
+        }
+    }
+
+    /// Means `c_ij`, one `Vec` per input.
+    pub fn means(&self) -> &[Vec<f64>] {
+        &self.means
+    }
+
+    /// Widths (standard deviations `s_ij`), one `Vec` per input.
+    pub fn widths(&self) -> &[Vec<f64>] {
+        &self.widths
+    }
+
+    /// Number of Gaussians of input `i` (`None` if `i >= n_inputs`).
+    pub fn n_per_input(&self, i: usize) -> Option<usize> {
+        self.means.get(i).map(Vec::len)
+    }
+
+    /// Whether input `i` uses the evenly spaced recurrence (for tests and
+    /// diagnostics; `false` also if `i >= n_inputs`).
+    pub fn is_uniform(&self, i: usize) -> bool {
+        self.inputs.get(i).is_some_and(|b| b.uniform.is_some())
+    }
+
+    /// `Y(x)` by the direct formula only (module docs): the reference the fast
+    /// [`Basis::eval`] is tested against. Does not allocate.
+    pub fn eval_direct(&self, x: &[f64], out: &mut [f64]) {
+        debug_assert_eq!(x.len(), self.inputs.len());
+        debug_assert_eq!(out.len(), self.n_basis);
+        for (b, &xi) in self.inputs.iter().zip(x) {
+            let n = b.means.len();
+            b.eval_direct(xi, &mut out[b.offset..b.offset + n], 0..n);
+        }
+    }
+}
+
+impl Basis for SeparableGaussian {
+    fn n_inputs(&self) -> usize {
+        self.inputs.len()
+    }
+
+    fn n_basis(&self) -> usize {
+        self.n_basis
+    }
+
+    #[inline]
+    fn eval(&self, x: &[f64], out: &mut [f64]) {
+        debug_assert_eq!(x.len(), self.inputs.len());
+        debug_assert_eq!(out.len(), self.n_basis);
+        for (b, &xi) in self.inputs.iter().zip(x) {
+            let n = b.means.len();
+            b.eval(xi, &mut out[b.offset..b.offset + n]);
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Joint Gaussians.
+// ---------------------------------------------------------------------------
 
 /// Joint Gaussians over nodes with centre vectors:
 /// `y_j = exp(-|x - c_j|^2 / (2 s_j^2))`.
+///
+/// Evaluated by the direct formula (module docs); `n_nodes * n_inputs`
+/// subtractions and one `exp` per node.
+#[derive(Debug, Clone)]
 pub struct JointGaussian {
-    // Implementation-defined.
+    centres: Vec<Vec<f64>>,
+    widths: Vec<f64>,
+    /// Centres node-major, `n_inputs` per node.
+    flat: Vec<f64>,
+    /// `-(1/(2 s_j^2))`.
+    neg_inv: Vec<f64>,
+    n_inputs: usize,
+}
+
+impl JointGaussian {
+    /// Largest number of nodes accepted (`100_000`): a tensor grid grows as
+    /// `n_per_axis^n_inputs` (the paper's 11 per input over 8 inputs would be
+    /// `2.1e8` nodes, 1.7 GB of weights per output); beyond this bound the
+    /// evaluation would dominate any control loop, so it is refused.
+    pub const MAX_NODES: usize = 100_000;
+
+    /// Nodes with centre vectors `centres[j]` (all of the same length
+    /// `n_inputs >= 1`) and widths `widths[j]` (standard deviations).
+    ///
+    /// Errors: no nodes or zero-length centres ([`RbfError::InvalidSize`]),
+    /// centres of different lengths or `widths.len() != centres.len()`
+    /// ([`RbfError::DimensionMismatch`]), non-finite coordinates or invalid
+    /// widths ([`RbfError::InvalidParameter`]), more than [`Self::MAX_NODES`]
+    /// nodes ([`RbfError::TooManyNodes`]).
+    pub fn new(centres: Vec<Vec<f64>>, widths: Vec<f64>) -> Result<Self, RbfError> {
+        if centres.is_empty() {
+            return Err(RbfError::InvalidSize {
+                field: "centres",
+                value: 0,
+                reason: "at least one node is needed",
+            });
+        }
+        if centres.len() > Self::MAX_NODES {
+            return Err(RbfError::TooManyNodes {
+                field: "centres",
+                value: centres.len(),
+                max: Self::MAX_NODES,
+            });
+        }
+        if widths.len() != centres.len() {
+            return Err(RbfError::DimensionMismatch {
+                field: "widths",
+                expected: centres.len(),
+                found: widths.len(),
+            });
+        }
+        let n_inputs = centres[0].len();
+        if n_inputs == 0 {
+            return Err(RbfError::InvalidSize {
+                field: "centres",
+                value: 0,
+                reason: "a centre needs at least one coordinate",
+            });
+        }
+        let mut flat = Vec::with_capacity(centres.len() * n_inputs);
+        for c in &centres {
+            if c.len() != n_inputs {
+                return Err(RbfError::DimensionMismatch {
+                    field: "centres",
+                    expected: n_inputs,
+                    found: c.len(),
+                });
+            }
+            for &v in c {
+                check_mean("centres", v)?;
+            }
+            flat.extend_from_slice(c);
+        }
+        for &s in &widths {
+            check_width("widths", s)?;
+        }
+        let neg_inv = widths.iter().map(|&s| neg_inv_two_s2(s)).collect();
+        Ok(JointGaussian {
+            centres,
+            widths,
+            flat,
+            neg_inv,
+            n_inputs,
+        })
+    }
+
+    /// A tensor grid: `n_per_axis` evenly spaced values over `lo..=hi` on each
+    /// of `n_inputs` axes, `n_per_axis^n_inputs` nodes, one width `s` for all.
+    /// Node order is lexicographic with the **last** input varying fastest
+    /// (node `j = sum_i k_i n_per_axis^(n_inputs-1-i)`).
+    ///
+    /// Errors: zero sizes ([`RbfError::InvalidSize`]), invalid `lo`, `hi`, `s`
+    /// ([`RbfError::InvalidParameter`]), more than [`Self::MAX_NODES`] nodes
+    /// ([`RbfError::TooManyNodes`]).
+    pub fn grid(
+        n_inputs: usize,
+        lo: f64,
+        hi: f64,
+        n_per_axis: usize,
+        s: f64,
+    ) -> Result<Self, RbfError> {
+        if n_inputs == 0 {
+            return Err(RbfError::InvalidSize {
+                field: "n_inputs",
+                value: 0,
+                reason: "at least one input is needed",
+            });
+        }
+        if n_per_axis == 0 {
+            return Err(RbfError::InvalidSize {
+                field: "n_per_axis",
+                value: 0,
+                reason: "at least one node per axis is needed",
+            });
+        }
+        let n_nodes = u32::try_from(n_inputs)
+            .ok()
+            .and_then(|p| n_per_axis.checked_pow(p))
+            .unwrap_or(usize::MAX);
+        if n_nodes > Self::MAX_NODES {
+            return Err(RbfError::TooManyNodes {
+                field: "n_per_axis",
+                value: n_nodes,
+                max: Self::MAX_NODES,
+            });
+        }
+        let axis = linspace("lo", lo, hi, n_per_axis).map_err(|e| match e {
+            RbfError::InvalidSize { value, reason, .. } => RbfError::InvalidSize {
+                field: "n_per_axis",
+                value,
+                reason,
+            },
+            e => e,
+        })?;
+        check_width("s", s)?;
+        let mut centres = Vec::with_capacity(n_nodes);
+        let mut idx = vec![0usize; n_inputs];
+        for _ in 0..n_nodes {
+            centres.push(idx.iter().map(|&k| axis[k]).collect());
+            // Increment the mixed-radix counter, last input fastest.
+            for d in (0..n_inputs).rev() {
+                idx[d] += 1;
+                if idx[d] < n_per_axis {
+                    break;
+                }
+                idx[d] = 0;
+            }
+        }
+        Self::new(centres, vec![s; n_nodes])
+    }
+
+    /// Centre vectors `c_j`.
+    pub fn centres(&self) -> &[Vec<f64>] {
+        &self.centres
+    }
+
+    /// Widths (standard deviations `s_j`).
+    pub fn widths(&self) -> &[f64] {
+        &self.widths
+    }
+}
+
+impl Basis for JointGaussian {
+    fn n_inputs(&self) -> usize {
+        self.n_inputs
+    }
+
+    fn n_basis(&self) -> usize {
+        self.widths.len()
+    }
+
+    fn eval(&self, x: &[f64], out: &mut [f64]) {
+        debug_assert_eq!(x.len(), self.n_inputs);
+        debug_assert_eq!(out.len(), self.widths.len());
+        for ((o, c), &k) in out
+            .iter_mut()
+            .zip(self.flat.chunks_exact(self.n_inputs))
+            .zip(&self.neg_inv)
+        {
+            let mut d2 = 0.0;
+            for (&xi, &ci) in x.iter().zip(c) {
+                let d = xi - ci;
+                d2 += d * d;
+            }
+            *o = (d2 * k).exp();
+        }
+    }
 }
 
 /// Either basis, chosen at run time; dispatches by `match`.
+#[derive(Debug, Clone)]
 pub enum AnyBasis {
     /// The paper's per-input basis.
     Separable(SeparableGaussian),
     /// Nodes with centre vectors.
     Joint(JointGaussian),
+}
+
+impl From<SeparableGaussian> for AnyBasis {
+    fn from(b: SeparableGaussian) -> Self {
+        AnyBasis::Separable(b)
+    }
+}
+
+impl From<JointGaussian> for AnyBasis {
+    fn from(b: JointGaussian) -> Self {
+        AnyBasis::Joint(b)
+    }
+}
+
+impl Basis for AnyBasis {
+    fn n_inputs(&self) -> usize {
+        match self {
+            AnyBasis::Separable(b) => b.n_inputs(),
+            AnyBasis::Joint(b) => b.n_inputs(),
+        }
+    }
+
+    fn n_basis(&self) -> usize {
+        match self {
+            AnyBasis::Separable(b) => b.n_basis(),
+            AnyBasis::Joint(b) => b.n_basis(),
+        }
+    }
+
+    #[inline]
+    fn eval(&self, x: &[f64], out: &mut [f64]) {
+        match self {
+            AnyBasis::Separable(b) => b.eval(x, out),
+            AnyBasis::Joint(b) => b.eval(x, out),
+        }
+    }
 }

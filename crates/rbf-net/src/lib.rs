@@ -11,6 +11,17 @@
 //! *rate* `d(Theta_hat)/dt`; it never steps the weights itself, so the
 //! simulator decides how to integrate (at the sample or inside the ODE).
 //!
+//! **Speed:** [`SeparableGaussian`] (the paper's basis, 132 Gaussians per
+//! control sample) detects evenly spaced means at construction and evaluates
+//! each input by a recurrence around the nearest mean with short Taylor
+//! polynomials instead of one `exp` per Gaussian, staying within `1e-13`
+//! relative of the direct formula; inputs equal to `-1`, `0` or `1` (`sgn(qd)`)
+//! copy rows cached at construction. Evaluation, network output and weight
+//! rates never allocate.
+//!
+//! Parameters are validated at construction ([`RbfError`] names the offending
+//! field and value); evaluation is infallible.
+//!
 //! CONTRACT NOTE (for parallel development): the signatures below are used by
 //! `adaptive-ctrl` and `sim`. Implementations may add items but must not
 //! change these signatures.
@@ -24,6 +35,7 @@ mod net;
 pub use basis::{AnyBasis, Basis, JointGaussian, SeparableGaussian};
 pub use error::RbfError;
 pub use law::{
-    AnyLaw, DeadZone, EModification, Gradient, LearningLaw, LearningRate, Projection, SigmaModification,
+    AnyLaw, DeadZone, EModification, Gradient, LearningLaw, LearningRate, Projection,
+    SigmaModification,
 };
 pub use net::{RbfNet, frobenius_norm, network_output};

@@ -1,20 +1,174 @@
 //! The network: a basis plus weights.
 
-use faer::{Mat, MatRef};
+use faer::{Mat, MatMut, MatRef};
+
+use crate::{Basis, RbfError};
+
+/// Dot product with four independent accumulators (fixed order, so the result
+/// is deterministic; lets LLVM pipeline/vectorize the reduction).
+#[inline(always)]
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    debug_assert_eq!(a.len(), b.len());
+    let n4 = a.len() / 4 * 4;
+    let (a4, ar) = a.split_at(n4);
+    let (b4, br) = b.split_at(n4);
+    let mut s = [0.0f64; 4];
+    for (x, y) in a4.chunks_exact(4).zip(b4.chunks_exact(4)) {
+        s[0] += x[0] * y[0];
+        s[1] += x[1] * y[1];
+        s[2] += x[2] * y[2];
+        s[3] += x[3] * y[3];
+    }
+    let mut tail = 0.0;
+    for (x, y) in ar.iter().zip(br) {
+        tail += x * y;
+    }
+    ((s[0] + s[1]) + (s[2] + s[3])) + tail
+}
 
 /// `out = weights^T y` (eq. 19): `weights` is `n_basis x n_outputs`, `y` has
 /// `n_basis` entries, `out` has `n_outputs`. Does not allocate.
+///
+/// Column-contiguous views (row stride 1, e.g. built by
+/// `MatRef::from_column_major_slice`) take a fast path: one dot product per
+/// column over plain slices. Other views fall back to element access (same
+/// summation order, so the same bits).
 pub fn network_output(weights: MatRef<'_, f64>, y: &[f64], out: &mut [f64]) {
-    todo!()
+    debug_assert_eq!(weights.nrows(), y.len());
+    debug_assert_eq!(weights.ncols(), out.len());
+    if let Some(w) = weights.try_as_col_major() {
+        for (j, o) in out.iter_mut().enumerate() {
+            *o = dot(w.col(j).as_slice(), y);
+        }
+    } else {
+        let n = weights.nrows();
+        let n4 = n / 4 * 4;
+        for (j, o) in out.iter_mut().enumerate() {
+            let mut s = [0.0f64; 4];
+            for i in (0..n4).step_by(4) {
+                for (l, sl) in s.iter_mut().enumerate() {
+                    *sl += weights[(i + l, j)] * y[i + l];
+                }
+            }
+            let mut tail = 0.0;
+            for i in n4..n {
+                tail += weights[(i, j)] * y[i];
+            }
+            *o = ((s[0] + s[1]) + (s[2] + s[3])) + tail;
+        }
+    }
 }
 
 /// Frobenius norm `|A|_F = sqrt(tr(A A^T))` (paper Defn. I).
+///
+/// Sum of squares in column-major order, then `sqrt`. If that overflows
+/// although every entry is finite (entries above about `1e154`), it is
+/// recomputed with scaling by the largest magnitude, so the result is `inf`
+/// only when it truly exceeds `f64::MAX` (and NaN only for NaN entries).
+/// Does not allocate.
 pub fn frobenius_norm(a: MatRef<'_, f64>) -> f64 {
-    todo!()
+    let plain = if let Some(c) = a.try_as_col_major() {
+        let mut s = 0.0;
+        for j in 0..c.ncols() {
+            let col = c.col(j).as_slice();
+            s += dot(col, col);
+        }
+        s
+    } else {
+        let mut s = 0.0;
+        for j in 0..a.ncols() {
+            for i in 0..a.nrows() {
+                s += a[(i, j)] * a[(i, j)];
+            }
+        }
+        s
+    };
+    if plain.is_finite() {
+        return plain.sqrt();
+    }
+    let mut big = 0.0f64;
+    for j in 0..a.ncols() {
+        for i in 0..a.nrows() {
+            let v = a[(i, j)].abs();
+            if v.is_nan() {
+                return f64::NAN;
+            }
+            big = big.max(v);
+        }
+    }
+    if big.is_infinite() {
+        return f64::INFINITY;
+    }
+    let inv = 1.0 / big;
+    let mut s = 0.0;
+    for j in 0..a.ncols() {
+        for i in 0..a.nrows() {
+            let v = a[(i, j)] * inv;
+            s += v * v;
+        }
+    }
+    big * s.sqrt()
 }
 
 /// A basis plus its own `n_basis x n_outputs` weight matrix.
+#[derive(Debug, Clone)]
 pub struct RbfNet<B> {
     basis: B,
     weights: Mat<f64>,
+}
+
+impl<B: Basis> RbfNet<B> {
+    /// A network over `basis` with `n_outputs` outputs and zero weights
+    /// (the paper's `Theta_hat(0) = 0`).
+    ///
+    /// Errors: `n_outputs == 0` ([`RbfError::InvalidSize`]).
+    pub fn new(basis: B, n_outputs: usize) -> Result<Self, RbfError> {
+        if n_outputs == 0 {
+            return Err(RbfError::InvalidSize {
+                field: "n_outputs",
+                value: 0,
+                reason: "a network needs at least one output",
+            });
+        }
+        let weights = Mat::zeros(basis.n_basis(), n_outputs);
+        Ok(RbfNet { basis, weights })
+    }
+
+    /// The basis `Y(x)`.
+    pub fn basis(&self) -> &B {
+        &self.basis
+    }
+
+    /// Number of outputs (columns of the weights).
+    pub fn n_outputs(&self) -> usize {
+        self.weights.ncols()
+    }
+
+    /// The weights `Theta_hat` (`n_basis x n_outputs`).
+    pub fn weights(&self) -> MatRef<'_, f64> {
+        self.weights.as_ref()
+    }
+
+    /// The weights, mutable (e.g. for an Euler step of a learning law).
+    pub fn weights_mut(&mut self) -> MatMut<'_, f64> {
+        self.weights.as_mut()
+    }
+
+    /// `out = Theta_hat^T y` (eq. 19) for a basis vector `y` (`n_basis`)
+    /// already evaluated; `out` has `n_outputs` entries. Does not allocate.
+    pub fn output(&self, y: &[f64], out: &mut [f64]) {
+        network_output(self.weights.as_ref(), y, out);
+    }
+
+    /// Evaluate `y = Y(x)` into the caller's `y` and then `out = Theta_hat^T y`.
+    /// Does not allocate.
+    pub fn forward(&self, x: &[f64], y: &mut [f64], out: &mut [f64]) {
+        self.basis.eval(x, y);
+        self.output(y, out);
+    }
+
+    /// `|Theta_hat|_F`.
+    pub fn frobenius_norm(&self) -> f64 {
+        frobenius_norm(self.weights.as_ref())
+    }
 }
