@@ -1,0 +1,122 @@
+//! Law checked, for both robots over bounded random states: the equations of
+//! motion are the Euler-Lagrange equations of the robot's own
+//! `kinetic_energy` T and `potential_energy` V,
+//! `d/dt(dT/dqd) - dT/dq + dV/dq = M qdd + h + G`, with every derivative of
+//! T and V taken by central finite differences (the model's M, C, G are not
+//! used on the left side). `d/dt` is taken along the motion
+//! `q(t) = q + qd t + qdd t^2/2`, `qd(t) = qd + qdd t`.
+//!
+//! Tolerance `1e-6 (1 + |tau|_inf)`: the time step 1e-4 gives O(1e-8)
+//! truncation on these bounded states, the momentum step 1e-3 is exact up
+//! to rounding (T is quadratic in qd) and the position step 1e-5 gives
+//! O(1e-10) truncation and O(1e-11) rounding; the budget leaves two orders of
+//! margin yet catches any wrong term (the smallest coefficient in the tested
+//! ranges changes tau by far more than 1e-6).
+
+mod common;
+
+use common::*;
+use proptest::prelude::*;
+use robot_model::{DynamicsWorkspace, RobotDynamics};
+
+/// `dT/dqd_i` at `(q, qd)` by a central difference in `qd_i`.
+fn momentum<R: RobotDynamics>(robot: &R, q: &[f64], qd: &[f64], i: usize) -> f64 {
+    let eps = 1e-3;
+    let (mut a, mut b) = (qd.to_vec(), qd.to_vec());
+    a[i] += eps;
+    b[i] -= eps;
+    (robot.kinetic_energy(q, &a) - robot.kinetic_energy(q, &b)) / (2.0 * eps)
+}
+
+/// The Euler-Lagrange generalized force from T and V alone.
+fn tau_euler_lagrange<R: RobotDynamics>(robot: &R, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
+    let n = robot.dof();
+    let ht = 1e-4;
+    let at = |t: f64| -> (Vec<f64>, Vec<f64>) {
+        let qt = (0..n)
+            .map(|k| q[k] + qd[k] * t + 0.5 * qdd[k] * t * t)
+            .collect();
+        let qdt = (0..n).map(|k| qd[k] + qdd[k] * t).collect();
+        (qt, qdt)
+    };
+    let (qp, qdp) = at(ht);
+    let (qm, qdm) = at(-ht);
+    let hq = 1e-5;
+    (0..n)
+        .map(|i| {
+            let ddt = (momentum(robot, &qp, &qdp, i) - momentum(robot, &qm, &qdm, i)) / (2.0 * ht);
+            let (mut a, mut b) = (q.to_vec(), q.to_vec());
+            a[i] += hq;
+            b[i] -= hq;
+            let dtdq = (robot.kinetic_energy(&a, qd) - robot.kinetic_energy(&b, qd)) / (2.0 * hq);
+            let dvdq = (robot.potential_energy(&a) - robot.potential_energy(&b)) / (2.0 * hq);
+            ddt - dtdq + dvdq
+        })
+        .collect()
+}
+
+/// `M qdd + h + G` from the model's terms (not from inverse_dynamics, which
+/// is checked separately against forward dynamics).
+fn tau_model<R: RobotDynamics>(robot: &R, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
+    let n = robot.dof();
+    let m = mass(robot, q);
+    let (mut h, mut g) = (vec![0.0; n], vec![0.0; n]);
+    robot.coriolis(q, qd, &mut h);
+    robot.gravity(q, &mut g);
+    (0..n)
+        .map(|i| (0..n).map(|j| m[(i, j)] * qdd[j]).sum::<f64>() + h[i] + g[i])
+        .collect()
+}
+
+fn check<R: RobotDynamics>(
+    robot: &R,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) -> Result<(), TestCaseError> {
+    let el = tau_euler_lagrange(robot, q, qd, qdd);
+    let model = tau_model(robot, q, qd, qdd);
+    let tol = 1e-6 * (1.0 + norm_inf(&model));
+    for i in 0..robot.dof() {
+        prop_assert!(
+            (el[i] - model[i]).abs() <= tol,
+            "joint {}: Euler-Lagrange {} vs model {} (tol {})",
+            i,
+            el[i],
+            model[i],
+            tol
+        );
+    }
+    // The same generalized force through the public inverse dynamics.
+    let mut ws = DynamicsWorkspace::new(robot.dof());
+    let mut u = vec![0.0; robot.dof()];
+    robot.inverse_dynamics(q, qd, qdd, &mut ws, &mut u);
+    for i in 0..robot.dof() {
+        prop_assert!(
+            (el[i] - u[i]).abs() <= tol,
+            "joint {}: EL {} vs inverse_dynamics {}",
+            i,
+            el[i],
+            u[i]
+        );
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(128))]
+
+    #[test]
+    fn cylinder_equations_of_motion_are_euler_lagrange(
+        robot in cylinder(), q in cyl_q(), qd in vec3(3.0), qdd in vec3(10.0)
+    ) {
+        check(&robot, &q, &qd, &qdd)?;
+    }
+
+    #[test]
+    fn two_link_equations_of_motion_are_euler_lagrange(
+        robot in two_link(), q in vec2(3.2), qd in vec2(3.0), qdd in vec2(10.0)
+    ) {
+        check(&robot, &q, &qd, &qdd)?;
+    }
+}

@@ -1,0 +1,144 @@
+//! Law checked: the hot paths never allocate. A counting global allocator
+//! (this test target only) counts allocations made by the current thread
+//! while a measured closure runs; forward dynamics (closed form and the
+//! generic Cholesky path with a preallocated workspace), inverse dynamics
+//! (closed form and generic), mass_matrix, coriolis_matrix, coriolis,
+//! gravity, energies, Jacobian, FK and IK (including its error path) of both
+//! robots must leave the count at zero. A control check proves the counter
+//! sees a deliberate allocation.
+
+use faer::Mat;
+use robot_model::{
+    CylindricalParams, CylindricalRobot, DynamicsWorkspace, Elbow, Kinematics, RobotDynamics,
+    TwoLinkPlanar, forward_dynamics_cholesky, inverse_dynamics_generic,
+};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+struct Counting;
+
+thread_local! {
+    static COUNT: Cell<usize> = const { Cell::new(0) };
+}
+
+fn bump() {
+    // try_with: the thread-local may be gone during thread teardown.
+    let _ = COUNT.try_with(|c| c.set(c.get() + 1));
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        bump();
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        bump();
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        bump();
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Allocations made by this thread while `f` runs.
+fn allocations(f: impl FnOnce()) -> usize {
+    let before = COUNT.with(Cell::get);
+    f();
+    COUNT.with(Cell::get) - before
+}
+
+#[test]
+fn the_counter_sees_allocations() {
+    let n = allocations(|| {
+        let v = std::hint::black_box(vec![1.0f64; 16]);
+        drop(v);
+    });
+    assert!(n > 0, "the counting allocator saw no allocation");
+}
+
+fn exercise_dynamics<R: RobotDynamics>(robot: &R, q: &[f64], qd: &[f64], u: &[f64]) {
+    let n = robot.dof();
+    let mut ws = DynamicsWorkspace::new(n);
+    let mut m = Mat::<f64>::zeros(n, n);
+    let mut c = Mat::<f64>::zeros(n, n);
+    let (mut a, mut b) = ([0.0f64; 3], [0.0f64; 3]);
+    let (a, b) = (&mut a[..n], &mut b[..n]);
+    let count = allocations(|| {
+        for _ in 0..10 {
+            robot.mass_matrix(q, m.as_mut());
+            robot.coriolis_matrix(q, qd, c.as_mut());
+            robot.coriolis(q, qd, a);
+            robot.gravity(q, a);
+            robot.friction(q, qd, a);
+            std::hint::black_box(robot.kinetic_energy(q, qd) + robot.potential_energy(q));
+            std::hint::black_box(robot.mass_bounds());
+            robot.forward_dynamics(q, qd, u, &mut ws, a);
+            forward_dynamics_cholesky(robot, q, qd, u, &mut ws, a);
+            robot.inverse_dynamics(q, qd, a, &mut ws, b);
+            inverse_dynamics_generic(robot, q, qd, a, &mut ws, b);
+        }
+    });
+    assert!(a.iter().chain(b.iter()).all(|x| x.is_finite()));
+    assert_eq!(count, 0, "dynamics allocated {count} times");
+}
+
+fn exercise_kinematics<K: Kinematics>(robot: &K, q: &[f64], p_bad: &[f64]) {
+    let (n, m) = (robot.dof(), robot.task_dim());
+    let mut jac = Mat::<f64>::zeros(m, n);
+    let mut p = [0.0f64; 3];
+    let (mut qo, mut qdo, mut qddo) = ([0.0f64; 3], [0.0f64; 3], [0.0f64; 3]);
+    let zeros = [0.1f64; 3];
+    let count = allocations(|| {
+        for _ in 0..10 {
+            robot.forward_kinematics(q, &mut p[..m]);
+            robot.jacobian(q, jac.as_mut());
+            robot
+                .inverse_kinematics(
+                    &p[..m],
+                    &zeros[..m],
+                    &zeros[..m],
+                    &mut qo[..n],
+                    &mut qdo[..n],
+                    &mut qddo[..n],
+                )
+                .expect("reachable");
+            let err = robot.inverse_kinematics(
+                p_bad,
+                &zeros[..m],
+                &zeros[..m],
+                &mut qo[..n],
+                &mut qdo[..n],
+                &mut qddo[..n],
+            );
+            assert!(err.is_err());
+        }
+    });
+    assert_eq!(count, 0, "kinematics allocated {count} times");
+}
+
+#[test]
+fn cylinder_hot_paths_do_not_allocate() {
+    let robot = CylindricalRobot::new(CylindricalParams::paper()).unwrap();
+    let (q, qd, u) = ([0.3, 0.7, 0.1], [0.2, -0.4, 0.1], [1.0, 0.5, 9.0]);
+    exercise_dynamics(&robot, &q, &qd, &u);
+    exercise_kinematics(&robot, &q, &[0.0, 0.0, 1.0]);
+}
+
+#[test]
+fn two_link_hot_paths_do_not_allocate() {
+    let robot = TwoLinkPlanar::new(Default::default(), Elbow::Up).unwrap();
+    let (q, qd, u) = ([0.3, -0.9], [0.2, -0.4], [1.0, 0.5]);
+    exercise_dynamics(&robot, &q, &qd, &u);
+    exercise_kinematics(&robot, &q, &[5.0, 0.0]);
+}
