@@ -14,8 +14,9 @@ pub struct Rng {
     spare_normal: Option<f64>,
 }
 
-/// One SplitMix64 step: advances `state` and returns the next output.
-fn splitmix64(state: &mut u64) -> u64 {
+/// One SplitMix64 step (Steele, Lea & Flood, 2014): advances `state` by the
+/// golden-ratio increment and returns the mixed output.
+pub fn splitmix64(state: &mut u64) -> u64 {
     *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
     let mut z = *state;
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
@@ -34,6 +35,18 @@ impl Rng {
             splitmix64(&mut sm),
             splitmix64(&mut sm),
         ];
+        Self {
+            s,
+            spare_normal: None,
+        }
+    }
+
+    /// A generator with the given raw xoshiro256++ state (must not be all
+    /// zero; an all-zero state is replaced by the state of `Rng::new(0)`).
+    pub fn from_state(s: [u64; 4]) -> Self {
+        if s == [0; 4] {
+            return Self::new(0);
+        }
         Self {
             s,
             spare_normal: None,

@@ -1,0 +1,142 @@
+//! Law checked: after setup, one sample of the sampled-data loop (reference,
+//! paper controller, RK4 plant step, metrics recorder) and one sample of the
+//! continuous loop perform no heap allocation. A counting global allocator
+//! (this test target only) counts allocations made by this thread while the
+//! measured code runs; a deliberate allocation shows the counter works.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use adaptive_ctrl::paper::{PaperVariant, controller};
+use robot_model::{CylindricalParams, CylindricalRobot};
+use sim::metrics::MetricsRecorder;
+use sim::plant::{Noise, Plant};
+use sim::robot::AnyRobot;
+use sim::runner::{ContinuousLoop, LoopConfig, SampledLoop, StepResult};
+use sim::trajectory::{AnyTrajectory, paper_path};
+
+struct Counting;
+
+thread_local! {
+    static ON: Cell<bool> = const { Cell::new(false) };
+    static COUNT: Cell<u64> = const { Cell::new(0) };
+}
+
+fn bump() {
+    // `try_with`: the thread-locals may be gone during thread teardown.
+    let _ = ON.try_with(|on| {
+        if on.get() {
+            let _ = COUNT.try_with(|c| c.set(c.get() + 1));
+        }
+    });
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        bump();
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        bump();
+        // SAFETY: as above.
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        bump();
+        // SAFETY: as above.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: as above.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Allocations made by `f` on this thread.
+fn count_allocs(f: impl FnOnce()) -> u64 {
+    COUNT.with(|c| c.set(0));
+    ON.with(|on| on.set(true));
+    f();
+    ON.with(|on| on.set(false));
+    COUNT.with(|c| c.get())
+}
+
+fn paper_setup() -> (Plant<AnyRobot>, AnyTrajectory) {
+    let robot = CylindricalRobot::new(CylindricalParams::paper()).unwrap();
+    let plant = Plant::ideal(AnyRobot::Cylindrical(robot.clone())).unwrap();
+    (
+        plant,
+        AnyTrajectory::Task(paper_path(AnyRobot::Cylindrical(robot))),
+    )
+}
+
+#[test]
+fn the_counter_sees_a_deliberate_allocation() {
+    let n = count_allocs(|| {
+        let v: Vec<f64> = std::hint::black_box(vec![1.0; 16]);
+        drop(v);
+    });
+    assert!(n >= 1, "counter is dead");
+}
+
+#[test]
+fn one_sampled_step_does_not_allocate() {
+    let (plant, path) = paper_setup();
+    let mut ctrl = controller(PaperVariant::Nn).unwrap();
+    let cfg = LoopConfig::paper();
+    let noise = Noise {
+        q_std: vec![1e-6; 3],
+        qd_std: vec![1e-5; 3],
+        seed: 3,
+    };
+    let mut rec = MetricsRecorder::with_window(3, 3, cfg.n_samples, cfg.ts, 10.0);
+    let mut lp = SampledLoop::new(
+        &plant,
+        &mut ctrl,
+        &path,
+        Some(&noise),
+        &[0.3, 0.7, 0.1],
+        &[0.0; 3],
+        &cfg,
+    )
+    .unwrap();
+    // Warm-up outside the counted region.
+    for _ in 0..10 {
+        lp.step(&mut rec).unwrap();
+    }
+    let n = count_allocs(|| {
+        for _ in 0..2_000 {
+            assert_eq!(lp.step(&mut rec).unwrap(), StepResult::Sampled);
+        }
+    });
+    assert_eq!(n, 0, "{n} allocations in 2000 samples");
+}
+
+#[test]
+fn one_continuous_step_does_not_allocate() {
+    let (plant, path) = paper_setup();
+    let mut ctrl = controller(PaperVariant::Nn).unwrap();
+    let cfg = LoopConfig::paper();
+    let mut rec = MetricsRecorder::with_window(3, 3, cfg.n_samples, cfg.ts, 10.0);
+    let mut lp = ContinuousLoop::new(
+        &plant,
+        &mut ctrl,
+        &path,
+        None,
+        &[0.3, 0.7, 0.1],
+        &[0.0; 3],
+        &cfg,
+    )
+    .unwrap();
+    lp.step(&mut rec).unwrap();
+    let n = count_allocs(|| {
+        for _ in 0..500 {
+            assert_eq!(lp.step(&mut rec).unwrap(), StepResult::Sampled);
+        }
+    });
+    assert_eq!(n, 0, "{n} allocations in 500 samples");
+}
