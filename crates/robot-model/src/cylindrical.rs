@@ -172,6 +172,13 @@ impl CylindricalRobot {
         &self.params
     }
 
+    /// Number of joints, 3. Inherent so that `robot.dof()` is not ambiguous
+    /// when both [`RobotDynamics`] and [`Kinematics`] are in scope.
+    #[inline]
+    pub fn dof(&self) -> usize {
+        3
+    }
+
     /// Swing inertia `I(gamma) = m_B r_B^2/2 + m_R L^2/3 - m_R L gamma + m_R gamma^2`
     /// (paper eq. 30), kg m^2.
     #[inline]
@@ -209,6 +216,17 @@ impl CylindricalRobot {
     }
 }
 
+/// Writes a row-major 3x3 array into a faer view (debug-asserted 3x3).
+#[inline]
+fn write3(out: &mut MatMut<'_, f64>, a: [[f64; 3]; 3]) {
+    debug_assert!(out.nrows() == 3 && out.ncols() == 3);
+    for (i, row) in a.iter().enumerate() {
+        for (j, &v) in row.iter().enumerate() {
+            out[(i, j)] = v;
+        }
+    }
+}
+
 impl RobotDynamics for CylindricalRobot {
     #[inline]
     fn dof(&self) -> usize {
@@ -218,10 +236,14 @@ impl RobotDynamics for CylindricalRobot {
     #[inline]
     fn mass_matrix(&self, q: &[f64], mut out: MatMut<'_, f64>) {
         debug_assert_eq!(q.len(), 3);
-        out.fill(0.0);
-        out[(0, 0)] = self.params.m_r;
-        out[(1, 1)] = self.inertia(q[0]);
-        out[(2, 2)] = self.params.m_r;
+        write3(
+            &mut out,
+            [
+                [self.params.m_r, 0.0, 0.0],
+                [0.0, self.inertia(q[0]), 0.0],
+                [0.0, 0.0, self.params.m_r],
+            ],
+        );
     }
 
     #[inline]
@@ -229,10 +251,14 @@ impl RobotDynamics for CylindricalRobot {
         debug_assert_eq!(q.len(), 3);
         debug_assert_eq!(qd.len(), 3);
         let half = 0.5 * self.inertia_derivative(q[0]);
-        out.fill(0.0);
-        out[(0, 1)] = -half * qd[1];
-        out[(1, 0)] = half * qd[1];
-        out[(1, 1)] = half * qd[0];
+        write3(
+            &mut out,
+            [
+                [0.0, -half * qd[1], 0.0],
+                [half * qd[1], half * qd[0], 0.0],
+                [0.0, 0.0, 0.0],
+            ],
+        );
     }
 
     #[inline]
@@ -347,12 +373,10 @@ impl Kinematics for CylindricalRobot {
         debug_assert_eq!(q.len(), 3);
         let (s, c) = q[1].sin_cos();
         let gamma = q[0];
-        out.fill(0.0);
-        out[(0, 0)] = c;
-        out[(0, 1)] = -gamma * s;
-        out[(1, 0)] = s;
-        out[(1, 1)] = gamma * c;
-        out[(2, 2)] = 1.0;
+        write3(
+            &mut out,
+            [[c, -gamma * s, 0.0], [s, gamma * c, 0.0], [0.0, 0.0, 1.0]],
+        );
     }
 
     /// Analytic inverse with rates (PAPER_SCENARIO.md "Desired path"):

@@ -205,6 +205,13 @@ impl TwoLinkPlanar {
         &self.params
     }
 
+    /// Number of joints, 2. Inherent so that `robot.dof()` is not ambiguous
+    /// when both [`RobotDynamics`] and [`Kinematics`] are in scope.
+    #[inline]
+    pub fn dof(&self) -> usize {
+        2
+    }
+
     /// The inverse-kinematics branch.
     pub fn elbow(&self) -> Elbow {
         self.elbow

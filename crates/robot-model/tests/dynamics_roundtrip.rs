@@ -160,3 +160,21 @@ fn wrong_workspace_size_gives_nan_and_a_typed_check() {
     arm.inverse_dynamics(&[0.1, 0.2], &[0.0; 2], &[0.0; 2], &mut ws, &mut out);
     assert!(out.iter().all(|x| x.is_nan()), "{out:?}");
 }
+
+/// The robots and the workspace can move to (and be shared with) worker
+/// threads, e.g. for parallel scenario sweeps; `dof()` resolves on the
+/// concrete types although both traits are in scope.
+#[test]
+fn types_are_send_sync_and_dof_is_unambiguous() {
+    fn send_sync<T: Send + Sync>() {}
+    send_sync::<robot_model::CylindricalRobot>();
+    send_sync::<robot_model::TwoLinkPlanar>();
+    send_sync::<DynamicsWorkspace>();
+    send_sync::<ModelError>();
+    use robot_model::Kinematics as _;
+    let cyl = robot_model::CylindricalRobot::new(Default::default()).unwrap();
+    let arm =
+        robot_model::TwoLinkPlanar::new(Default::default(), robot_model::Elbow::Down).unwrap();
+    assert_eq!((cyl.dof(), arm.dof()), (3, 2));
+    assert_eq!((cyl.task_dim(), arm.task_dim()), (3, 2));
+}
