@@ -1,2 +1,157 @@
-//! Placeholder bench (filled by the sim issue).
-fn main() {}
+//! Speed of the paper scenario's inner loop: one full sample (reference,
+//! paper controller, RK4 plant step, metrics recorder; target <= 150 ns), the
+//! parts of a sample, and the whole 60 s run (600,000 samples, metrics only;
+//! target <= 100 ms).
+//!
+//! `cargo bench -p sim --bench sample -- --warm-up-time 1 --measurement-time 3`
+
+use std::hint::black_box;
+
+use adaptive_ctrl::paper::{PaperVariant, controller, controller_static};
+use adaptive_ctrl::{Controller, Measurement, Reference};
+use criterion::{Criterion, criterion_group, criterion_main};
+use robot_model::{CylindricalParams, CylindricalRobot};
+use sim::integrate::{Integrator, Rk4};
+use sim::metrics::MetricsRecorder;
+use sim::plant::{Plant, PlantOde};
+use sim::record::NullRecorder;
+use sim::robot::AnyRobot;
+use sim::runner::{LoopConfig, SampledLoop, StepResult, run_sampled};
+use sim::trajectory::{AnyTrajectory, Trajectory, paper_path};
+
+const Q0: [f64; 3] = [0.3, 0.7, 0.1];
+
+fn robot() -> CylindricalRobot {
+    CylindricalRobot::new(CylindricalParams::paper()).unwrap()
+}
+
+fn setup() -> (Plant<AnyRobot>, AnyTrajectory) {
+    let r = robot();
+    (
+        Plant::ideal(AnyRobot::Cylindrical(r.clone())).unwrap(),
+        AnyTrajectory::Task(paper_path(AnyRobot::Cylindrical(r))),
+    )
+}
+
+/// A long run so that `step` never reaches the end while criterion iterates.
+fn endless() -> LoopConfig {
+    LoopConfig {
+        n_samples: u64::MAX / 2,
+        ..LoopConfig::paper()
+    }
+}
+
+fn one_sample(c: &mut Criterion) {
+    let (plant, path) = setup();
+    let cfg = endless();
+    let mut ctrl = controller(PaperVariant::Nn).unwrap();
+    let mut rec = MetricsRecorder::with_window(3, 3, cfg.n_samples, cfg.ts, 10.0);
+    let mut lp = SampledLoop::new(&plant, &mut ctrl, &path, None, &Q0, &[0.0; 3], &cfg).unwrap();
+    c.bench_function("sample/paper_nn_metrics", |b| {
+        b.iter(|| assert_eq!(lp.step(black_box(&mut rec)).unwrap(), StepResult::Sampled))
+    });
+
+    // Statically typed robot, trajectory and controller (no `match` dispatch).
+    let plant_s = Plant::ideal(robot()).unwrap();
+    let path_s = paper_path(robot());
+    let mut ctrl_s = controller_static().unwrap();
+    let mut rec_s = MetricsRecorder::with_window(3, 3, cfg.n_samples, cfg.ts, 10.0);
+    let mut lp_s =
+        SampledLoop::new(&plant_s, &mut ctrl_s, &path_s, None, &Q0, &[0.0; 3], &cfg).unwrap();
+    c.bench_function("sample/paper_nn_metrics_static", |b| {
+        b.iter(|| {
+            assert_eq!(
+                lp_s.step(black_box(&mut rec_s)).unwrap(),
+                StepResult::Sampled
+            )
+        })
+    });
+
+    let mut ctrl_n = controller(PaperVariant::Nn).unwrap();
+    let mut lp_n =
+        SampledLoop::new(&plant, &mut ctrl_n, &path, None, &Q0, &[0.0; 3], &cfg).unwrap();
+    c.bench_function("sample/paper_nn_null_recorder", |b| {
+        b.iter(|| {
+            assert_eq!(
+                lp_n.step(black_box(&mut NullRecorder)).unwrap(),
+                StepResult::Sampled
+            )
+        })
+    });
+}
+
+fn parts(c: &mut Criterion) {
+    let (plant, path) = setup();
+    let (mut q, mut qd, mut qdd, mut p) = ([0.0; 3], [0.0; 3], [0.0; 3], [0.0; 3]);
+    let mut t = 0.0;
+    c.bench_function("part/paper_path_sample", |b| {
+        b.iter(|| {
+            t += 1e-4;
+            path.sample(black_box(t), &mut q, &mut qd, &mut qdd, &mut p)
+                .unwrap();
+        })
+    });
+
+    let mut ctrl = controller(PaperVariant::Nn).unwrap();
+    let mut state = vec![0.0; ctrl.state_len()];
+    ctrl.init_state(&mut state);
+    let mut rate = vec![0.0; state.len()];
+    let mut u = [0.0; 3];
+    path.sample(1.0, &mut q, &mut qd, &mut qdd, &mut p).unwrap();
+    let (qm, qdm) = ([0.29, 0.71, 0.1], [0.01, -0.02, 0.03]);
+    c.bench_function("part/paper_controller_evaluate", |b| {
+        b.iter(|| {
+            ctrl.evaluate(
+                1.0,
+                Measurement {
+                    q: black_box(&qm),
+                    qd: &qdm,
+                },
+                Reference {
+                    q: &q,
+                    qd: &qd,
+                    qdd: &qdd,
+                },
+                &state,
+                &mut u,
+                &mut rate,
+            )
+        })
+    });
+    let mut sums = vec![adaptive_ctrl::AdaptiveSummary::default(); ctrl.n_summaries()];
+    c.bench_function("part/paper_controller_summarize", |b| {
+        b.iter(|| ctrl.summarize(black_box(&state), &mut sums))
+    });
+
+    let mut ode = PlantOde::new(&plant);
+    ode.u.copy_from_slice(&[0.1, 0.2, 9.8]);
+    let mut rk4 = Rk4::new(6);
+    let mut x = [0.3, 0.7, 0.1, 0.0, 0.0, 0.0];
+    c.bench_function("part/rk4_plant_step", |b| {
+        b.iter(|| {
+            rk4.step(&mut ode, 0.0, 1e-4, black_box(&mut x));
+        })
+    });
+}
+
+fn paper_run(c: &mut Criterion) {
+    let (plant, path) = setup();
+    let cfg = LoopConfig::paper();
+    let mut g = c.benchmark_group("run");
+    g.sample_size(10);
+    g.bench_function("paper_60s_metrics", |b| {
+        b.iter(|| {
+            let mut ctrl = controller(PaperVariant::Nn).unwrap();
+            let mut rec = MetricsRecorder::with_window(3, 3, cfg.n_samples, cfg.ts, 10.0);
+            let out = run_sampled(
+                &plant, &mut ctrl, &path, None, &Q0, &[0.0; 3], &cfg, &mut rec,
+            )
+            .unwrap();
+            black_box(rec.finish(&out))
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, one_sample, parts, paper_run);
+criterion_main!(benches);

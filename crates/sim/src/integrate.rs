@@ -82,8 +82,14 @@ impl Integrator for Rk4 {
         }
         sys.rhs(t + h, &self.tmp, &mut self.k4);
         let sixth = h / 6.0;
-        for i in 0..n {
-            x[i] += sixth * (self.k1[i] + 2.0 * self.k2[i] + 2.0 * self.k3[i] + self.k4[i]);
+        for ((((xi, &a), &b), &c), &d) in x
+            .iter_mut()
+            .zip(&self.k1)
+            .zip(&self.k2)
+            .zip(&self.k3)
+            .zip(&self.k4)
+        {
+            *xi += sixth * (a + 2.0 * b + 2.0 * c + d);
         }
     }
 }

@@ -146,6 +146,7 @@ impl Disturbance {
 /// The switch is applied per integration step: a step that starts at a time
 /// `>= t` uses the new robot for all its stages (so a step never straddles
 /// two models; with `t` on the sample grid the switch is exact).
+#[derive(Debug, Clone, PartialEq)]
 pub struct PayloadChange<R> {
     /// Switch time (s).
     pub t: f64,
@@ -155,6 +156,7 @@ pub struct PayloadChange<R> {
 
 /// Everything the plant adds to the bare robot. `Default` is the paper's
 /// plant: nothing.
+#[derive(Debug, Clone, PartialEq)]
 pub struct PlantEffects<R> {
     /// Joint friction `F(q, qd)`, subtracted from the torque (none by default).
     pub friction: Option<Friction>,
@@ -179,6 +181,7 @@ impl<R> Default for PlantEffects<R> {
 }
 
 /// A robot plus its [`PlantEffects`], validated.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Plant<R> {
     robot: R,
     effects: PlantEffects<R>,
@@ -208,7 +211,7 @@ impl<R: RobotDynamics> Plant<R> {
         if let Some(lim) = &effects.torque_limit {
             check_len("torque_limit", dof, lim.len())?;
             for &l in lim {
-                if !(l > 0.0) || l.is_nan() {
+                if l.is_nan() || l <= 0.0 {
                     return Err(SimError::InvalidParameter {
                         field: "torque_limit",
                         value: l,

@@ -12,6 +12,7 @@ use robot_model::{
 };
 
 /// Either robot of `robot-model`.
+#[derive(Debug, Clone, PartialEq)]
 pub enum AnyRobot {
     /// The paper's R2P cylindrical robot, `q = [gamma, psi, z]`.
     Cylindrical(CylindricalRobot),

@@ -105,7 +105,7 @@ impl LoopConfig {
                 reason: "must be >= 1",
             });
         }
-        if !(self.divergence_limit > 0.0) {
+        if self.divergence_limit.is_nan() || self.divergence_limit <= 0.0 {
             return Err(SimError::InvalidParameter {
                 field: "divergence_limit",
                 value: self.divergence_limit,
@@ -234,8 +234,7 @@ where
 #[inline]
 fn check_vec(name: &str, v: &[f64], limit: f64) -> Option<String> {
     for (i, &x) in v.iter().enumerate() {
-        // `!(a <= b)` is true for NaN too.
-        if !(x.abs() <= limit) {
+        if x.is_nan() || x.abs() > limit {
             return Some(format!(
                 "{name}[{i}] = {x} (non-finite or |.| > divergence_limit = {limit})"
             ));
@@ -247,13 +246,13 @@ fn check_vec(name: &str, v: &[f64], limit: f64) -> Option<String> {
 #[inline]
 fn check_summaries(s: &[AdaptiveSummary], limit: f64) -> Option<String> {
     for (i, a) in s.iter().enumerate() {
-        if !(a.eps_hat.abs() <= limit) {
+        if a.eps_hat.is_nan() || a.eps_hat.abs() > limit {
             return Some(format!(
                 "eps_hat of sub-controller {i} = {} (non-finite or |.| > divergence_limit = {limit})",
                 a.eps_hat
             ));
         }
-        if !(a.weight_norm.abs() <= limit) {
+        if a.weight_norm.is_nan() || a.weight_norm.abs() > limit {
             return Some(format!(
                 "|Theta_hat|_F of sub-controller {i} = {} (non-finite or |.| > divergence_limit = {limit})",
                 a.weight_norm

@@ -145,6 +145,7 @@ impl SumOfSinusoids {
 
 /// A task-space path, one [`SumOfSinusoids`] per axis, mapped to the joints
 /// by the analytic inverse kinematics with rates.
+#[derive(Debug, Clone, PartialEq)]
 pub struct TaskSpacePath<K> {
     /// The robot's kinematics.
     pub kinematics: K,
@@ -214,6 +215,7 @@ impl<K: Kinematics> Trajectory for TaskSpacePath<K> {
 }
 
 /// Joint-space sinusoids, one [`SumOfSinusoids`] per joint; `p_d` by forward kinematics.
+#[derive(Debug, Clone, PartialEq)]
 pub struct JointSinusoids<K> {
     /// The robot's kinematics (for `p_d`).
     pub kinematics: K,
@@ -261,6 +263,7 @@ impl<K: Kinematics> Trajectory for JointSinusoids<K> {
 /// `q_d = q0 + (q1 - q0) (10 s^3 - 15 s^4 + 6 s^5)`, `s = (t - t0) / duration`,
 /// holding `q0` before `t0` and `q1` after `t0 + duration` (zero velocity and
 /// acceleration at both ends); `p_d` by forward kinematics.
+#[derive(Debug, Clone, PartialEq)]
 pub struct MinimumJerk<K> {
     /// The robot's kinematics (for `p_d`).
     pub kinematics: K,
@@ -349,6 +352,7 @@ impl<K: Kinematics> Trajectory for MinimumJerk<K> {
 }
 
 /// Any trajectory of this module for a run-time robot; dispatches by `match`.
+#[derive(Debug, Clone, PartialEq)]
 pub enum AnyTrajectory {
     /// Task-space path through inverse kinematics.
     Task(TaskSpacePath<AnyRobot>),

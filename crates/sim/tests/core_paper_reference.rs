@@ -59,8 +59,7 @@ fn check(name: &str, got: f64, want: f64, rel: f64, abs: f64) -> Option<String> 
         "{name:<28} {got:.12e} vs {want:.12e}: |diff| / |want| = {:.2e}",
         err / want.abs()
     );
-    // `!(err <= tol)` also catches NaN.
-    (!(err <= tol)).then(|| {
+    (err.is_nan() || err > tol).then(|| {
         format!("{name}: got {got:.15e}, want {want:.15e}, |diff| = {err:.3e} > {tol:.3e}")
     })
 }

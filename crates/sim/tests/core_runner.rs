@@ -376,8 +376,7 @@ fn bad_setups_are_refused() {
             c,
             &mut VecRecorder::default(),
         )
-        .err()
-        .expect("refused")
+        .expect_err("refused")
     };
     let e = try_run(
         &LoopConfig {

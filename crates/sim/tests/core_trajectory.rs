@@ -1,6 +1,6 @@
 //! Laws checked: the paper path is eqs. 32-34 written out and its joint
-//! reference is the inverse kinematics of PAPER_SCENARIO.md (gamma = sqrt(x^2
-//! + y^2), psi = atan2(y, x) and the rate formulas given there); analytic
+//! reference is the inverse kinematics of PAPER_SCENARIO.md
+//! (gamma = sqrt(x^2 + y^2), psi = atan2(y, x) and the rate formulas given there); analytic
 //! derivatives of sums of sinusoids and of the minimum-jerk quintic agree with
 //! central differences; minimum jerk starts at q0, ends at q1 and holds; joint
 //! paths give p_d by forward kinematics; refused points are typed errors.
@@ -96,16 +96,16 @@ fn paper_path_starts_where_the_spec_says_and_stays_regular() {
     // gamma_d in [sqrt(0.05) - 0.1, sqrt(0.05) + 0.1], psi_d in [0, 2 atan(1/2)] (0.9273).
     let c = 0.05f64.sqrt();
     assert!(
-        gmin >= c - 0.1 - 1e-12 && gmin < c - 0.1 + 1e-6,
+        (c - 0.1 - 1e-12..c - 0.1 + 1e-6).contains(&gmin),
         "gamma min {gmin}"
     );
     assert!(
-        gmax <= c + 0.1 + 1e-12 && gmax > c + 0.1 - 1e-6,
+        (c + 0.1 - 1e-6..=c + 0.1 + 1e-12).contains(&gmax),
         "gamma max {gmax}"
     );
-    assert!(pmin >= -1e-12 && pmin < 1e-6, "psi min {pmin}");
+    assert!((-1e-12..1e-6).contains(&pmin), "psi min {pmin}");
     assert!(
-        pmax <= 2.0 * 0.5f64.atan() + 1e-12 && pmax > 0.9273 - 1e-4,
+        (0.9273 - 1e-4..=2.0 * 0.5f64.atan() + 1e-12).contains(&pmax),
         "psi max {pmax}"
     );
 }

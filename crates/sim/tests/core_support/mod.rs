@@ -68,9 +68,9 @@ impl Controller for ProbePd {
         state_rate_out: &mut [f64],
     ) {
         self.last_t = t;
-        for i in 0..self.dof {
+        for (i, u) in torque_out.iter_mut().enumerate().take(self.dof) {
             let e_f = (meas.qd[i] - reference.qd[i]) + self.lambda * (meas.q[i] - reference.q[i]);
-            torque_out[i] = -self.k * e_f + self.bias[i];
+            *u = -self.k * e_f + self.bias[i];
         }
         state_rate_out[0] = self.rate;
     }
