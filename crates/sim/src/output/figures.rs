@@ -5,9 +5,9 @@
 //! |---|---|
 //! | `fig3_positions.svg` | task-space coordinates, desired vs actual (Fig. 3) |
 //! | `fig4_errors.svg` | task-space errors `p - p_d`, whole run and last window (Fig. 4) |
-//! | `fig5_path.svg` | the path in the xy plane and an isometric 3-D view (Fig. 5) |
+//! | `fig5_path.svg` | the path in the xy plane and a 3-D view (Fig. 5) |
 //! | `fig6_joints.svg` | joint coordinates, desired vs actual (Fig. 6: gamma, psi) |
-//! | `fig7_torques.svg` | the torques (Fig. 7) |
+//! | `fig7_torques.svg` | the torques, whole run and last window (Fig. 7) |
 //! | `adaptation.svg` | `eps_hat` and `|Theta_hat|_F` of each sub-controller |
 
 use std::path::{Path, PathBuf};
@@ -89,34 +89,62 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
         lo = lo.min(v);
         hi = hi.max(v);
     }
-    if !(lo <= hi) {
+    if lo > hi {
         return (-1.0, 1.0);
     }
     let span = hi - lo;
     let scale = lo.abs().max(hi.abs());
-    if !(span > 1e-12 * scale) || span == 0.0 {
+    if !span.is_finite() {
+        return (lo.max(-f64::MAX / 4.0), hi.min(f64::MAX / 4.0));
+    }
+    if span <= 1e-12 * scale || span == 0.0 {
         let pad = if scale > 0.0 { 0.05 * scale } else { 1.0 };
         return (lo - pad, hi + pad);
     }
     (lo - 0.05 * span, hi + 0.05 * span)
 }
 
-/// Compact tick labels: 4 significant digits, scientific for tiny or huge.
-fn tick(v: &f64) -> String {
-    let a = v.abs();
-    if *v == 0.0 {
-        "0".into()
-    } else if !(1e-3..1e5).contains(&a) {
-        format!("{v:.1e}")
-    } else {
-        let digits = (3 - a.log10().floor() as i32).clamp(0, 6) as usize;
-        let s = format!("{v:.digits$}");
-        if s.contains('.') {
+/// A tick label for `v` on an axis spanning `[lo, hi]`: as many decimals as
+/// the tick spacing needs (so neighbouring labels differ), scientific
+/// notation for tiny or huge magnitudes, trailing zeros trimmed.
+fn tick_on(v: f64, lo: f64, hi: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return if v == 0.0 { "0".into() } else { format!("{v}") };
+    }
+    let step = ((hi - lo).abs() / 6.0).max(f64::MIN_POSITIVE);
+    let mag = lo.abs().max(hi.abs()).max(v.abs());
+    let trim = |s: String| {
+        if s.contains('.') && !s.contains('e') {
             s.trim_end_matches('0').trim_end_matches('.').to_string()
         } else {
             s
         }
+    };
+    if !(1e-3..1e5).contains(&mag) {
+        let d = ((mag / step).log10().ceil() as i64).clamp(1, 8) as usize;
+        let s = format!("{v:.d$e}");
+        // Trim zeros of the mantissa only.
+        match s.split_once('e') {
+            Some((m, e)) if m.contains('.') => {
+                format!("{}e{e}", m.trim_end_matches('0').trim_end_matches('.'))
+            }
+            _ => s,
+        }
+    } else {
+        let d = ((-step.log10()).ceil() as i64 + 1).clamp(0, 10) as usize;
+        trim(format!("{v:.d$}"))
     }
+}
+
+/// Tick labels for an axis spanning `[lo, hi]` (see [`tick_on`]).
+fn ticks(lo: f64, hi: f64) -> impl Fn(&f64) -> String {
+    move |v: &f64| tick_on(*v, lo, hi)
+}
+
+/// A number in a caption or label, 4 significant digits.
+fn tick(v: &f64) -> String {
+    let a = v.abs();
+    tick_on(*v, *v - a.max(1e-300) * 0.006, *v + a.max(1e-300) * 0.006)
 }
 
 fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> Result<(), SimError>
@@ -145,13 +173,17 @@ where
         .y_label_area_size(70)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(draw_err)?;
+    let (xf, yf) = (ticks(x0, x1), ticks(y0, y1));
     chart
         .configure_mesh()
         .x_desc(p.x_desc.as_str())
         .y_desc(p.y_desc.as_str())
-        .x_label_formatter(&tick)
-        .y_label_formatter(&tick)
-        .light_line_style(RGBColor(235, 235, 235))
+        .x_label_formatter(&xf)
+        .y_label_formatter(&yf)
+        .light_line_style(RGBColor(240, 240, 240))
+        .max_light_lines(1)
+        .x_labels(8)
+        .y_labels(6)
         .label_style(("sans-serif", 13))
         .axis_desc_style(("sans-serif", 14))
         .draw()
@@ -210,82 +242,56 @@ fn render(
     Ok(svg)
 }
 
-/// The isometric view of a 3-D path: each axis normalized to its own range
-/// (so a flat circle and a long stroke both fill the box), then projected
-/// with `X = (x - y) cos 30°`, `Y = z + (x + y) sin 30°`.
-fn draw_iso<DB: DrawingBackend>(
+/// A 3-D view of a path (plotters' 3-D chart; its vertical axis carries the
+/// task `z`, the horizontal ones `x` and `y`).
+fn draw_3d<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
-    axes: &[String],
     actual: [&[f64]; 3],
     desired: [&[f64]; 3],
 ) -> Result<(), SimError>
 where
     DB::ErrorType: 'static,
 {
-    let ranges: Vec<(f64, f64)> = (0..3)
+    let r: Vec<(f64, f64)> = (0..3)
         .map(|i| range(actual[i].iter().chain(desired[i]).copied()))
         .collect();
-    let norm = |i: usize, v: f64| (v - ranges[i].0) / (ranges[i].1 - ranges[i].0);
-    let (c, s) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
-    let proj = |x: f64, y: f64, z: f64| ((x - y) * c, z + (x + y) * s);
     let mut chart = ChartBuilder::on(area)
         .caption(title, ("sans-serif", 17))
         .margin(8)
-        .build_cartesian_2d(-1.0..1.0, -0.15..2.1)
+        .build_cartesian_3d(r[0].0..r[0].1, r[2].0..r[2].1, r[1].0..r[1].1)
         .map_err(draw_err)?;
-    // The box.
-    let corners = [0.0, 1.0];
-    let grey = RGBColor(190, 190, 190).stroke_width(1);
-    for &a in &corners {
-        for &b in &corners {
-            for seg in [
-                [(0.0, a, b), (1.0, a, b)],
-                [(a, 0.0, b), (a, 1.0, b)],
-                [(a, b, 0.0), (a, b, 1.0)],
-            ] {
-                let pts: Vec<(f64, f64)> = seg.iter().map(|&(x, y, z)| proj(x, y, z)).collect();
-                chart
-                    .draw_series(LineSeries::new(pts, grey))
-                    .map_err(draw_err)?;
-            }
-        }
-    }
-    // Axis labels with their ranges, at the far end of each axis from the origin corner.
-    let label_style = ("sans-serif", 13).into_font().color(&BLACK);
-    for (i, at) in [
-        (0usize, (1.08, 0.0, 0.0)),
-        (1, (0.0, 1.08, 0.0)),
-        (2, (0.0, 0.0, 1.05)),
-    ] {
-        let (x, y) = proj(at.0, at.1, at.2);
-        let text = format!(
-            "{} [{} .. {}] m",
-            axes[i],
-            tick(&ranges[i].0),
-            tick(&ranges[i].1)
-        );
-        chart
-            .draw_series(std::iter::once(Text::new(
-                text,
-                (x, y),
-                label_style.clone(),
-            )))
-            .map_err(draw_err)?;
-    }
+    chart.with_projection(|mut pb| {
+        pb.yaw = 0.6;
+        pb.pitch = 0.35;
+        pb.scale = 0.8;
+        pb.into_matrix()
+    });
+    let (xf, yf, zf) = (
+        ticks(r[0].0, r[0].1),
+        ticks(r[2].0, r[2].1),
+        ticks(r[1].0, r[1].1),
+    );
+    chart
+        .configure_axes()
+        .light_grid_style(RGBColor(235, 235, 235))
+        .max_light_lines(1)
+        .label_style(("sans-serif", 12))
+        .x_formatter(&xf)
+        .y_formatter(&yf)
+        .z_formatter(&zf)
+        .x_labels(5)
+        .y_labels(5)
+        .z_labels(5)
+        .draw()
+        .map_err(draw_err)?;
     for (data, style, label) in [
         (actual, ACTUAL.mix(0.85).stroke_width(3), "actual"),
         (desired, DESIRED.stroke_width(1), "desired"),
     ] {
-        let pts: Vec<(f64, f64)> = (0..data[0].len().min(data[1].len()).min(data[2].len()))
-            .map(|k| {
-                proj(
-                    norm(0, data[0][k]),
-                    norm(1, data[1][k]),
-                    norm(2, data[2][k]),
-                )
-            })
-            .filter(|(x, y)| x.is_finite() && y.is_finite())
+        let pts: Vec<(f64, f64, f64)> = (0..data[0].len().min(data[1].len()).min(data[2].len()))
+            .map(|k| (data[0][k], data[2][k], data[1][k]))
+            .filter(|(x, y, z)| x.is_finite() && y.is_finite() && z.is_finite())
             .collect();
         chart
             .draw_series(LineSeries::new(pts, style))
@@ -471,10 +477,12 @@ pub fn write_figures(
                     .iter()
                     .map(|a| series.column(&format!("{a}_d")))
                     .collect();
-                draw_iso(
+                draw_3d(
                     &right,
-                    "(b) three-dimensional view (isometric, axes normalized)",
-                    &meta.axes,
+                    &format!(
+                        "(b) 3-D view ({} {} horizontal, {} vertical, m)",
+                        meta.axes[0], meta.axes[1], meta.axes[2]
+                    ),
                     [&cols[0], &cols[1], &cols[2]],
                     [&dcols[0], &dcols[1], &dcols[2]],
                 )?;
@@ -516,30 +524,46 @@ pub fn write_figures(
         )?,
     )?;
 
-    // Fig. 7: torques.
-    let panels: Vec<Panel> = meta
-        .joints
-        .iter()
-        .enumerate()
-        .map(|(j, name)| Panel {
-            title: format!("({}) u_{name}(t)", letter(j)),
+    // Fig. 7: torques, whole run and zoom on the last window.
+    let mut panels = Vec::new();
+    for (j, name) in meta.joints.iter().enumerate() {
+        let u = series.column(&format!("u_{name}"));
+        let unit = &meta.torque_units[j];
+        panels.push(Panel {
+            title: format!("({}) u_{name}, whole run", letter(2 * j)),
             x_desc: "t (s)".into(),
-            y_desc: format!("u_{name} ({})", meta.torque_units[j]),
+            y_desc: format!("u_{name} ({unit})"),
             lines: vec![Line {
                 label: format!("u_{name}"),
                 xs: t.clone(),
-                ys: series.column(&format!("u_{name}")),
+                ys: u.clone(),
                 style: Style::Index(j),
             }],
             equal_aspect: false,
-        })
-        .collect();
+        });
+        panels.push(Panel {
+            title: format!(
+                "({}) u_{name}, t >= {} s",
+                letter(2 * j + 1),
+                tick(&meta.window_start_t)
+            ),
+            x_desc: "t (s)".into(),
+            y_desc: format!("u_{name} ({unit})"),
+            lines: vec![Line {
+                label: format!("u_{name}"),
+                xs: zoom.iter().map(|&k| t[k]).collect(),
+                ys: zoom.iter().map(|&k| u[k]).collect(),
+                style: Style::Index(j),
+            }],
+            equal_aspect: false,
+        });
+    }
     save(
         "fig7_torques.svg",
         render(
             &format!("{}: controller output torques (Fig. 7)", meta.scenario),
-            1,
-            wide,
+            2,
+            (480, 250),
             &panels,
         )?,
     )?;
@@ -583,4 +607,48 @@ pub fn write_figures(
         )?,
     )?;
     Ok(files)
+}
+
+#[cfg(test)]
+mod tests {
+    // Law: neighbouring tick labels on any axis are distinct, and the
+    // padded range always contains the data and is never empty.
+    use super::*;
+
+    #[test]
+    fn tick_labels_distinguish_neighbours() {
+        for (lo, hi) in [
+            (9.7988, 9.7991),
+            (-7e-5, 2e-5),
+            (0.0, 60.0),
+            (-100.0, 20.0),
+            (1e6, 1e6 + 3.0),
+            (0.1, 0.3),
+        ] {
+            let step = (hi - lo) / 6.0;
+            let labels: Vec<String> = (0..=6)
+                .map(|i| tick_on(lo + step * i as f64, lo, hi))
+                .collect();
+            for w in labels.windows(2) {
+                assert_ne!(w[0], w[1], "{lo}..{hi}: {labels:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn ranges_contain_data() {
+        for data in [
+            vec![1.0, 2.0],
+            vec![5.0, 5.0],
+            vec![0.0],
+            vec![],
+            vec![f64::NAN, 3.0, f64::INFINITY],
+        ] {
+            let (lo, hi) = range(data.iter().copied());
+            assert!(lo < hi);
+            for v in data.iter().filter(|v| v.is_finite()) {
+                assert!(lo <= *v && *v <= hi);
+            }
+        }
+    }
 }

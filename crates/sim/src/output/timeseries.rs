@@ -117,7 +117,7 @@ impl Columns {
 /// Whether sample `k` of `n` is a logged row.
 #[inline]
 pub fn is_logged(k: u64, n_samples: u64, log_every: u64) -> bool {
-    k % log_every.max(1) == 0 || k + 1 == n_samples
+    k.is_multiple_of(log_every.max(1)) || k + 1 == n_samples
 }
 
 /// Append `v` to `buf` so that it parses back to the same `f64`: plain
@@ -289,12 +289,12 @@ impl Recorder for SeriesRecorder {
         }
         let index = self.logged;
         self.logged += 1;
-        if index % self.stride != 0 {
+        if !index.is_multiple_of(self.stride) {
             return Ok(());
         }
         if self.data[0].len() + 1 >= self.capacity {
             self.decimate();
-            if index % self.stride != 0 {
+            if !index.is_multiple_of(self.stride) {
                 return Ok(());
             }
         }

@@ -276,9 +276,12 @@ pub(super) fn make_trajectory(s: &Scenario) -> Result<AnyTrajectory, ScenarioErr
                 .enumerate()
                 .map(|(i, a)| sum_of_sinusoids(a, &format!("trajectory.axes[{i}]")))
                 .collect::<Result<Vec<_>, _>>()?;
-            AnyTrajectory::Task(
-                TaskSpacePath::new(robot, axes).map_err(|e| rejected("trajectory", e))?,
-            )
+            // Not `TaskSpacePath::new`: it probes only t = 0; `check_reference`
+            // samples the whole run and reports the workspace violation.
+            AnyTrajectory::Task(TaskSpacePath {
+                kinematics: robot,
+                axes,
+            })
         }
         TrajectorySpec::Joint { joints } => {
             check_len("trajectory.joints", dof, joints.len())?;
@@ -1126,6 +1129,13 @@ pub(super) fn build(s: &Scenario) -> Result<Built, ScenarioError> {
         ));
     }
     let n_samples = sample_count(duration, ts)?;
+    if (window / ts).round() < 1.0 {
+        return Err(invalid(
+            "sim.window",
+            window,
+            "must cover at least one sample of sim.ts",
+        ));
+    }
     let window_start_k = crate::metrics::window_start_k(n_samples, ts, window);
 
     let dof = s.robot.dof();
@@ -1152,7 +1162,7 @@ pub(super) fn build(s: &Scenario) -> Result<Built, ScenarioError> {
         for g in &gains {
             for (i, &k) in g.k.iter().enumerate() {
                 let ratio = ts * k / m_min;
-                if !(ratio < 2.0) {
+                if ratio >= 2.0 || ratio.is_nan() {
                     return Err(ScenarioError::UnstableSampling {
                         field: g.k_spec.entry_path(&g.path, i),
                         k,
