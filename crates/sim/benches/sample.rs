@@ -51,6 +51,21 @@ fn one_sample(c: &mut Criterion) {
         b.iter(|| assert_eq!(lp.step(black_box(&mut rec)).unwrap(), StepResult::Sampled))
     });
 
+    // The same, without the per-sample summaries the metrics do not use.
+    let mut ctrl_q = controller(PaperVariant::Nn).unwrap();
+    let mut rec_q = MetricsRecorder::with_window(3, 3, cfg.n_samples, cfg.ts, 10.0);
+    let mut lp_q =
+        SampledLoop::new(&plant, &mut ctrl_q, &path, None, &Q0, &[0.0; 3], &cfg).unwrap();
+    lp_q.set_record_summaries(false);
+    c.bench_function("sample/paper_nn_metrics_no_summaries", |b| {
+        b.iter(|| {
+            assert_eq!(
+                lp_q.step(black_box(&mut rec_q)).unwrap(),
+                StepResult::Sampled
+            )
+        })
+    });
+
     // Statically typed robot, trajectory and controller (no `match` dispatch).
     let plant_s = Plant::ideal(robot()).unwrap();
     let path_s = paper_path(robot());
@@ -147,6 +162,17 @@ fn paper_run(c: &mut Criterion) {
                 &plant, &mut ctrl, &path, None, &Q0, &[0.0; 3], &cfg, &mut rec,
             )
             .unwrap();
+            black_box(rec.finish(&out))
+        })
+    });
+    g.bench_function("paper_60s_metrics_no_summaries", |b| {
+        b.iter(|| {
+            let mut ctrl = controller(PaperVariant::Nn).unwrap();
+            let mut rec = MetricsRecorder::with_window(3, 3, cfg.n_samples, cfg.ts, 10.0);
+            let mut lp =
+                SampledLoop::new(&plant, &mut ctrl, &path, None, &Q0, &[0.0; 3], &cfg).unwrap();
+            lp.set_record_summaries(false);
+            let out = lp.run(&mut rec).unwrap();
             black_box(rec.finish(&out))
         })
     });

@@ -316,6 +316,8 @@ impl PlantWorkspace {
 pub struct PlantOde<'p, R> {
     plant: &'p Plant<R>,
     robot: &'p R,
+    /// No disturbance and no friction: the generalized force is `u` itself.
+    bare: bool,
     /// The held torque `u_k` (after saturation).
     pub u: Vec<f64>,
     ws: PlantWorkspace,
@@ -326,9 +328,11 @@ impl<'p, R: RobotDynamics> PlantOde<'p, R> {
     /// The ODE of `plant` with a zero held torque.
     pub fn new(plant: &'p Plant<R>) -> Self {
         let dof = plant.dof();
+        let bare = plant.effects.disturbance.is_empty() && plant.effects.friction.is_none();
         Self {
             plant,
             robot: plant.robot(),
+            bare,
             u: vec![0.0; dof],
             ws: PlantWorkspace::new(dof),
             dof,
@@ -351,10 +355,15 @@ impl<'p, R: RobotDynamics> PlantOde<'p, R> {
     #[inline]
     pub fn acceleration(&mut self, t: f64, q: &[f64], qd: &[f64], u: &[f64], qdd_out: &mut [f64]) {
         let ws = &mut self.ws;
-        self.plant
-            .applied_force(t, qd, u, &mut ws.friction, &mut ws.force);
-        self.robot
-            .forward_dynamics(q, qd, &ws.force, &mut ws.dyn_ws, qdd_out);
+        if self.bare {
+            self.robot
+                .forward_dynamics(q, qd, u, &mut ws.dyn_ws, qdd_out);
+        } else {
+            self.plant
+                .applied_force(t, qd, u, &mut ws.friction, &mut ws.force);
+            self.robot
+                .forward_dynamics(q, qd, &ws.force, &mut ws.dyn_ws, qdd_out);
+        }
     }
 }
 
@@ -369,12 +378,20 @@ impl<R: RobotDynamics> OdeSystem for PlantOde<'_, R> {
         let n = self.dof;
         let (q, qd) = x.split_at(n);
         let (dq, dqd) = dxdt.split_at_mut(n);
-        dq.copy_from_slice(qd);
+        // An element loop: `copy_from_slice` of 3 values calls memmove.
+        for (a, &b) in dq.iter_mut().zip(qd) {
+            *a = b;
+        }
         let ws = &mut self.ws;
-        self.plant
-            .applied_force(t, qd, &self.u, &mut ws.friction, &mut ws.force);
-        self.robot
-            .forward_dynamics(q, qd, &ws.force, &mut ws.dyn_ws, dqd);
+        if self.bare {
+            self.robot
+                .forward_dynamics(q, qd, &self.u, &mut ws.dyn_ws, dqd);
+        } else {
+            self.plant
+                .applied_force(t, qd, &self.u, &mut ws.friction, &mut ws.force);
+            self.robot
+                .forward_dynamics(q, qd, &ws.force, &mut ws.dyn_ws, dqd);
+        }
     }
 }
 

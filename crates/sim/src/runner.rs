@@ -280,6 +280,7 @@ pub struct SampledLoop<'a, R, C, T> {
     k: u64,
     status: Option<RunStatus>,
     samples_run: u64,
+    record_summaries: bool,
 }
 
 impl<'a, R, C, T> SampledLoop<'a, R, C, T>
@@ -323,6 +324,7 @@ where
             k: 0,
             status: None,
             samples_run: 0,
+            record_summaries: true,
         })
     }
 
@@ -345,6 +347,18 @@ where
     /// `None` while running, then how the run ended.
     pub fn status(&self) -> Option<&RunStatus> {
         self.status.as_ref()
+    }
+
+    /// Whether every sample computes the adaptive summaries for the record
+    /// (default `true`). A recorder that ignores them (e.g.
+    /// [`MetricsRecorder`](crate::metrics::MetricsRecorder), which takes the
+    /// final ones from the outcome) can switch this off to save the Frobenius
+    /// norms of every sample; recorders then receive an empty `summaries`
+    /// slice, and the divergence check of the adaptive state rests on the
+    /// torque (a non-finite state gives a non-finite `u`). The final
+    /// summaries in the outcome are always computed.
+    pub fn set_record_summaries(&mut self, on: bool) {
+        self.record_summaries = on;
     }
 
     fn diverge(&mut self, t: f64, reason: String) -> StepResult {
@@ -386,40 +400,44 @@ where
             return Ok(self.diverge(t, r));
         }
         let b = &mut self.buf;
-        // 2. measurement.
-        match &mut self.noise {
-            Some(src) => src.measure(q, qd, &mut b.q_meas, &mut b.qd_meas),
-            None => {
-                b.q_meas.copy_from_slice(q);
-                b.qd_meas.copy_from_slice(qd);
+        // 2. measurement (without noise, the state itself: no copy).
+        let meas = match &mut self.noise {
+            Some(src) => {
+                src.measure(q, qd, &mut b.q_meas, &mut b.qd_meas);
+                Measurement {
+                    q: &b.q_meas,
+                    qd: &b.qd_meas,
+                }
             }
-        }
+            None => Measurement { q, qd },
+        };
         // 3. reference.
         self.trajectory
             .sample(t, &mut b.q_d, &mut b.qd_d, &mut b.qdd_d, &mut b.p_d)?;
-        // 4. control.
+        // 4. control: the torque goes straight into the plant's held input.
+        let plant = self.ode.plant();
+        let u = &mut self.ode.u;
         self.controller.evaluate(
             t,
-            Measurement {
-                q: &b.q_meas,
-                qd: &b.qd_meas,
-            },
+            meas,
             Reference {
                 q: &b.q_d,
                 qd: &b.qd_d,
                 qdd: &b.qdd_d,
             },
             &self.state,
-            &mut b.u,
+            u,
             &mut self.rate,
         );
-        let plant = self.ode.plant();
-        plant.saturate(&mut b.u);
+        plant.saturate(u);
         // 5. torque and adaptive state.
-        self.controller.summarize(&self.state, &mut b.summaries);
-        if let Some(r) =
-            check_vec("u", &b.u, limit).or_else(|| check_summaries(&b.summaries, limit))
-        {
+        let summaries: &[AdaptiveSummary] = if self.record_summaries {
+            self.controller.summarize(&self.state, &mut b.summaries);
+            &b.summaries
+        } else {
+            &[]
+        };
+        if let Some(r) = check_vec("u", u, limit).or_else(|| check_summaries(summaries, limit)) {
             return Ok(self.diverge(t, r));
         }
         // 6. record.
@@ -435,8 +453,8 @@ where
             qd_d: &b.qd_d,
             p: &b.p,
             p_d: &b.p_d,
-            u: &b.u,
-            summaries: &b.summaries,
+            u,
+            summaries,
         })?;
         self.samples_run += 1;
         // 7. adaptive state, forward Euler.
@@ -445,8 +463,7 @@ where
             *s += ts * r;
         }
         self.controller.project_state(&mut self.state);
-        // 8. plant, u_k held.
-        self.ode.u.copy_from_slice(&b.u);
+        // 8. plant, u_k held (already in `self.ode.u`).
         let substeps = self.cfg.substeps;
         if substeps == 1 {
             self.ode.begin_step(t);

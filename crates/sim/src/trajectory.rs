@@ -67,9 +67,15 @@ impl SinusoidTerm {
     /// which the paper writes it.
     #[inline]
     pub fn eval(&self, t: f64) -> (f64, f64, f64) {
+        let (s, c) = (TAU * t / self.period + self.phase).sin_cos();
+        self.eval_with(s, c)
+    }
+
+    /// As [`eval`](Self::eval) given `(sin, cos)` of this term's argument
+    /// at `t` (so terms sharing period and phase share one `sin_cos`).
+    #[inline]
+    fn eval_with(&self, s: f64, c: f64) -> (f64, f64, f64) {
         let w = TAU / self.period;
-        let arg = TAU * t / self.period + self.phase;
-        let (s, c) = arg.sin_cos();
         let a = self.amplitude;
         match self.kind {
             Wave::Sin => (a * s, a * w * c, -a * w * w * s),
@@ -125,10 +131,19 @@ impl SumOfSinusoids {
     /// Value, first and second time derivative at `t`.
     #[inline]
     pub fn eval(&self, t: f64) -> (f64, f64, f64) {
+        self.eval_cached(t, &mut SinCosCache::new())
+    }
+
+    /// As [`eval`](Self::eval), reusing `sin_cos` of the argument of the
+    /// previous term seen by `cache` when period and phase are the same
+    /// (bit-identical: the argument is the same expression of the same numbers).
+    #[inline]
+    fn eval_cached(&self, t: f64, cache: &mut SinCosCache) -> (f64, f64, f64) {
         let mut v = self.offset;
         let (mut vd, mut vdd) = (0.0, 0.0);
         for term in &self.terms {
-            let (a, b, c) = term.eval(t);
+            let (s, c) = cache.get(t, term);
+            let (a, b, c) = term.eval_with(s, c);
             v += a;
             vd += b;
             vdd += c;
@@ -140,6 +155,41 @@ impl SumOfSinusoids {
     pub fn validate(&self) -> Result<(), SimError> {
         finite("sinusoid.offset", self.offset)?;
         self.terms.iter().try_for_each(SinusoidTerm::validate)
+    }
+}
+
+/// The last `(period, phase) -> (sin, cos)` of a sinusoid argument at one `t`.
+struct SinCosCache {
+    period: f64,
+    phase: f64,
+    sin: f64,
+    cos: f64,
+}
+
+impl SinCosCache {
+    #[inline]
+    fn new() -> Self {
+        Self {
+            period: f64::NAN,
+            phase: f64::NAN,
+            sin: 0.0,
+            cos: 0.0,
+        }
+    }
+
+    #[inline]
+    fn get(&mut self, t: f64, term: &SinusoidTerm) -> (f64, f64) {
+        // NaN never compares equal, so the first call always computes.
+        if term.period != self.period || term.phase != self.phase {
+            let (s, c) = (TAU * t / term.period + term.phase).sin_cos();
+            *self = Self {
+                period: term.period,
+                phase: term.phase,
+                sin: s,
+                cos: c,
+            };
+        }
+        (self.sin, self.cos)
     }
 }
 
@@ -202,8 +252,10 @@ impl<K: Kinematics> Trajectory for TaskSpacePath<K> {
         }
         let mut pd = [0.0; MAX_TASK_DIM];
         let mut pdd = [0.0; MAX_TASK_DIM];
+        // The paper's x and y share their argument 2 pi t / 10: one sin_cos.
+        let mut cache = SinCosCache::new();
         for (i, axis) in self.axes.iter().enumerate() {
-            let (v, vd, vdd) = axis.eval(t);
+            let (v, vd, vdd) = axis.eval_cached(t, &mut cache);
             p_d[i] = v;
             pd[i] = vd;
             pdd[i] = vdd;
@@ -248,8 +300,9 @@ impl<K: Kinematics> Trajectory for JointSinusoids<K> {
         qdd_d: &mut [f64],
         p_d: &mut [f64],
     ) -> Result<(), SimError> {
+        let mut cache = SinCosCache::new();
         for (i, j) in self.joints.iter().enumerate() {
-            let (v, vd, vdd) = j.eval(t);
+            let (v, vd, vdd) = j.eval_cached(t, &mut cache);
             q_d[i] = v;
             qd_d[i] = vd;
             qdd_d[i] = vdd;

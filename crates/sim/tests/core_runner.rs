@@ -674,3 +674,37 @@ fn continuous_loop_integrates_the_adaptive_state_with_the_plant() {
     }
     assert_ne!(a.q, b.q);
 }
+
+#[test]
+fn summaries_can_be_switched_off_without_changing_the_run() {
+    let plant = Plant::ideal(paper_robot()).unwrap();
+    let path = joint_path();
+    let run = |on: bool| {
+        let mut ctrl = ProbePd::new(3, 10.0, 20.0);
+        let mut rec = VecRecorder::default();
+        let mut lp = SampledLoop::new(
+            &plant,
+            &mut ctrl,
+            &path,
+            None,
+            &Q0,
+            &[0.0; 3],
+            &cfg(1e-3, 20),
+        )
+        .unwrap();
+        lp.set_record_summaries(on);
+        let out = lp.run(&mut rec).unwrap();
+        (out, rec.rows)
+    };
+    let (a, ra) = run(true);
+    let (b, rb) = run(false);
+    assert!(ra.iter().all(|r| r.summaries.len() == 1));
+    assert!(rb.iter().all(|r| r.summaries.is_empty()));
+    for (x, y) in ra.iter().zip(&rb) {
+        assert_eq!((&x.q, &x.qd, &x.u, &x.p), (&y.q, &y.qd, &y.u, &y.p));
+    }
+    assert_eq!(a.q, b.q);
+    // The final summaries are always there.
+    assert_eq!(a.summaries, b.summaries);
+    assert_eq!(b.summaries[0].eps_hat, a.state[0]);
+}
