@@ -206,6 +206,9 @@ fn rk4_conserves_energy_of_the_free_cylinder_within_the_derived_bound() {
     let (h, t_end) = (1e-4, 10.0);
     let (drift, omega) = energy_drift(&mut Rk4::new(6), h, t_end);
     let bound = energy_bound(t_end / h, omega, h);
+    eprintln!(
+        "RK4 relative energy drift over {t_end} s: {drift:.3e} (bound {bound:.3e}, omega = {omega:.3})"
+    );
     assert!(
         drift <= bound,
         "relative energy drift {drift:e} > bound {bound:e}"
