@@ -5,7 +5,14 @@ use std::process::{Command, ExitCode};
 /// The CI steps, in order: each is a cargo invocation.
 const STEPS: &[&[&str]] = &[
     &["fmt", "--all", "--check"],
-    &["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"],
+    &[
+        "clippy",
+        "--workspace",
+        "--all-targets",
+        "--",
+        "-D",
+        "warnings",
+    ],
     &["test", "--workspace"],
 ];
 
@@ -17,7 +24,10 @@ pub fn run() -> ExitCode {
         match Command::new(&cargo).args(*step).status() {
             Ok(status) if status.success() => {}
             Ok(status) => {
-                eprintln!("cargo xtask ci: `cargo {}` failed ({status})", step.join(" "));
+                eprintln!(
+                    "cargo xtask ci: `cargo {}` failed ({status})",
+                    step.join(" ")
+                );
                 return ExitCode::FAILURE;
             }
             Err(err) => {
