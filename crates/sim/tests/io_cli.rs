@@ -156,6 +156,27 @@ fn run_with_sets_writes_outputs() {
     assert!(s.plant.friction.is_some());
     let j = summary(&out);
     assert_eq!(j["controller_names"], serde_json::json!(["smc1", "smc2"]));
+    // `sim run <out>/scenario.toml` repeats the run bit for bit.
+    let again = d.join("again");
+    let o = sim(
+        &d,
+        &[
+            "run",
+            out.join("scenario.toml").to_str().unwrap(),
+            "--out",
+            again.to_str().unwrap(),
+            "-q",
+        ],
+    );
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    for f in ["timeseries.csv", "scenario.toml"] {
+        assert_eq!(
+            fs::read(out.join(f)).unwrap(),
+            fs::read(again.join(f)).unwrap(),
+            "{f} differs"
+        );
+    }
+    assert_eq!(summary(&again)["metrics"], j["metrics"]);
 }
 
 #[test]

@@ -51,15 +51,13 @@ fn exercise_scenario(s: Scenario, duration: Option<f64>) {
     };
     let Ok(mut built) = s.build() else { return };
     let mut check = FiniteCheck { samples: 0 };
-    match built.run(&mut (&mut check, NullRecorder)) {
-        Ok(outcome) => {
-            if outcome.status == sim::runner::RunStatus::Completed {
-                assert!(outcome.q.iter().chain(&outcome.qd).all(|v| v.is_finite()));
-                assert_eq!(outcome.samples_run, built.n_samples());
-            }
-            assert_eq!(outcome.samples_run, check.samples);
+    // An `Err` (a reference point refused mid-run) is fine; a panic is not.
+    if let Ok(outcome) = built.run(&mut (&mut check, NullRecorder)) {
+        if outcome.status == sim::runner::RunStatus::Completed {
+            assert!(outcome.q.iter().chain(&outcome.qd).all(|v| v.is_finite()));
+            assert_eq!(outcome.samples_run, built.n_samples());
         }
-        Err(_) => {} // a refused reference point mid-run is an error, not a panic
+        assert_eq!(outcome.samples_run, check.samples);
     }
 }
 

@@ -164,6 +164,15 @@ fn explicit_file_equals_the_shortcut() {
 }
 
 #[test]
+fn integers_are_accepted_where_numbers_go() {
+    let text = "[controller.all]\njoints = [0, 1, 2]\nk = 100\nlambda = [10, 10, 10]\n[sim]\nduration = 1\n";
+    let s = Scenario::from_toml_str(&text).unwrap();
+    let built = s.build().unwrap();
+    assert_eq!(built.loop_cfg.n_samples, 10_000);
+    assert_eq!(built.part_names, vec!["all".to_string()]);
+}
+
+#[test]
 fn sub_controller_order_does_not_depend_on_the_file() {
     let a = "[controller.b]\njoints = [2]\n[controller.a]\njoints = [0, 1]\n";
     let b = "[controller.a]\njoints = [0, 1]\n[controller.b]\njoints = [2]\n";
@@ -291,13 +300,23 @@ fn invalid_values_name_the_field() {
 #[test]
 fn every_error_variant() {
     let p = paper();
-    // Parse: unknown key, wrong type, bad syntax, nan where a count goes.
+    // Parse: unknown keys (also inside tagged tables), wrong types, bad
+    // syntax, a negative count, a tagged table without its kind.
     for text in [
         "[sim]\nfoo = 1\n",
         "[sim]\nts = \"fast\"\n",
         "sim = [",
         "[sim]\nsubsteps = -1\n",
         "[robot]\nm_r = 1\n",
+        "[robot]\nkind = \"cylindrical\"\nmass = 1\n",
+        "[robot]\nkind = \"scara\"\n",
+        "[trajectory]\nkind = \"paper\"\nperiod = 3\n",
+        "[controller.nn1]\njoints = [0, 1]\nnetwork = { law = { kind = \"gradient\", delta = 0.1 } }\n",
+        "[controller.nn1]\njoints = [0, 1]\ngain = 3\n",
+        "[controller]\nvariant = \"mpc\"\n",
+        "[[plant.disturbance]]\nkind = \"constant\"\nvalue = 1\nt_on = 3\n",
+        "[noise]\nseed = -1\n",
+        "name = 3\n",
     ] {
         assert!(
             matches!(
