@@ -568,44 +568,50 @@ pub fn write_figures(
         )?,
     )?;
 
-    // Adaptation.
-    let lines = |prefix: &str| -> Vec<Line> {
-        meta.controllers
-            .iter()
-            .enumerate()
-            .map(|(i, c)| Line {
-                label: c.clone(),
-                xs: t.clone(),
-                ys: series.column(&format!("{prefix}{c}")),
-                style: Style::Index(i),
-            })
-            .collect()
-    };
-    let panels = vec![
-        Panel {
-            title: "(a) sliding gain estimate eps_hat".into(),
-            x_desc: "t (s)".into(),
-            y_desc: "eps_hat (N or N m)".into(),
-            lines: lines("eps_hat_"),
-            equal_aspect: false,
-        },
-        Panel {
-            title: "(b) network weights |Theta_hat|_F".into(),
-            x_desc: "t (s)".into(),
-            y_desc: "|Theta_hat|_F".into(),
-            lines: lines("theta_norm_"),
-            equal_aspect: false,
-        },
-    ];
-    save(
-        "adaptation.svg",
-        render(
-            &format!("{}: adaptation of each sub-controller", meta.scenario),
-            1,
-            wide,
-            &panels,
-        )?,
-    )?;
+    // Adaptation: one row per sub-controller (their scales differ by orders
+    // of magnitude in the paper run), eps_hat left, |Theta_hat|_F right.
+    let mut panels = Vec::new();
+    for (i, c) in meta.controllers.iter().enumerate() {
+        for (j, (prefix, what, unit)) in [
+            (
+                "eps_hat_",
+                "sliding gain estimate eps_hat",
+                "eps_hat (N or N m)",
+            ),
+            (
+                "theta_norm_",
+                "network weights |Theta_hat|_F",
+                "|Theta_hat|_F",
+            ),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            panels.push(Panel {
+                title: format!("({}) {c}: {what}", letter(2 * i + j)),
+                x_desc: "t (s)".into(),
+                y_desc: unit.into(),
+                lines: vec![Line {
+                    label: c.clone(),
+                    xs: t.clone(),
+                    ys: series.column(&format!("{prefix}{c}")),
+                    style: Style::Index(i),
+                }],
+                equal_aspect: false,
+            });
+        }
+    }
+    if !panels.is_empty() {
+        save(
+            "adaptation.svg",
+            render(
+                &format!("{}: adaptation of each sub-controller", meta.scenario),
+                2,
+                (480, 250),
+                &panels,
+            )?,
+        )?;
+    }
     Ok(files)
 }
 
