@@ -188,9 +188,7 @@ fn payload_robot_from_its_switch_time_on() {
 #[test]
 fn bad_effects_are_refused_with_the_field() {
     let mk = |e: PlantEffects<CylindricalRobot>| {
-        Plant::new(core_support::paper_robot(), e)
-            .err()
-            .expect("refused")
+        Plant::new(core_support::paper_robot(), e).expect_err("refused")
     };
     let e = mk(PlantEffects {
         friction: Some(Friction {
