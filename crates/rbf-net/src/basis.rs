@@ -14,6 +14,7 @@
 //! within `1e-13` relative of the direct formula.
 
 use crate::RbfError;
+use crate::simd::F2;
 
 /// A vector of basis functions `Y: R^n_inputs -> R^n_basis`.
 /// `eval` must not allocate. Callers guarantee slice lengths (debug-asserted).
@@ -131,6 +132,9 @@ const MAX_TAYLOR_ARG: f64 = 0.125;
 /// `2^-55`, a quarter of the unit roundoff.
 const TRUNCATION_TOL: f64 = 2.7755575615628914e-17;
 
+/// Highest Taylor degree considered.
+const MAX_TAYLOR_DEGREE: u8 = 16;
+
 /// How `exp(t)` is evaluated for arguments bounded by a known `r`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum ExpKernel {
@@ -152,38 +156,61 @@ fn exp_taylor<const N: usize>(t: f64) -> f64 {
     p
 }
 
-/// `(T_N(t), T_N(-t))` through the even/odd split `T_N(+-t) = E(t^2) +- t O(t^2)`:
-/// both for the price of one polynomial.
+/// [`exp_taylor`] on both lanes.
 #[inline(always)]
-fn exp_pair_taylor<const N: usize>(t: f64) -> (f64, f64) {
-    let s = t * t;
+fn exp_taylor_f2<const N: usize>(t: F2) -> F2 {
+    let mut p = F2::splat(INV_FACT[N]);
+    let mut k = N;
+    while k > 0 {
+        k -= 1;
+        p = p.mul(t).add(F2::splat(INV_FACT[k]));
+    }
+    p
+}
+
+/// `(T_N(t), T_N(-t))` on both lanes through the even/odd split
+/// `T_N(+-t) = E(t^2) +- t O(t^2)`: `exp(t)` and `exp(-t)` for the price of
+/// one polynomial.
+#[inline(always)]
+fn exp_pair_f2<const N: usize>(t: F2) -> (F2, F2) {
+    let s = t.mul(t);
     let ne = N / 2;
-    let mut ev = INV_FACT[2 * ne];
+    let mut ev = F2::splat(INV_FACT[2 * ne]);
     let mut j = ne;
     while j > 0 {
         j -= 1;
-        ev = ev * s + INV_FACT[2 * j];
+        ev = ev.mul(s).add(F2::splat(INV_FACT[2 * j]));
     }
-    let od = if N >= 1 {
-        let no = (N - 1) / 2;
-        let mut o = INV_FACT[2 * no + 1];
-        let mut j = no;
-        while j > 0 {
-            j -= 1;
-            o = o * s + INV_FACT[2 * j + 1];
-        }
-        o * t
-    } else {
-        0.0
-    };
-    (ev + od, ev - od)
+    let no = (N - 1) / 2;
+    let mut od = F2::splat(INV_FACT[2 * no + 1]);
+    let mut j = no;
+    while j > 0 {
+        j -= 1;
+        od = od.mul(s).add(F2::splat(INV_FACT[2 * j + 1]));
+    }
+    let od = od.mul(t);
+    (ev.add(od), ev.sub(od))
 }
 
 macro_rules! dispatch_degree {
-    ($d:expr, $f:ident, $t:expr, $($n:literal)*) => {
+    ($d:expr, $f:ident, $args:tt) => {
         match $d {
-            $( $n => $f::<$n>($t), )*
-            _ => $f::<16>($t),
+            1 => $f::<1> $args,
+            2 => $f::<2> $args,
+            3 => $f::<3> $args,
+            4 => $f::<4> $args,
+            5 => $f::<5> $args,
+            6 => $f::<6> $args,
+            7 => $f::<7> $args,
+            8 => $f::<8> $args,
+            9 => $f::<9> $args,
+            10 => $f::<10> $args,
+            11 => $f::<11> $args,
+            12 => $f::<12> $args,
+            13 => $f::<13> $args,
+            14 => $f::<14> $args,
+            15 => $f::<15> $args,
+            _ => $f::<16> $args,
         }
     };
 }
@@ -197,7 +224,8 @@ impl ExpKernel {
     /// The smallest `N <= 16` that brings this below [`TRUNCATION_TOL`]
     /// (`2^-55`) is chosen; with the rounding of Horner's scheme (about one
     /// ulp for `r <= 1/8`) the result is within about 1.3 ulp of `exp(t)`.
-    /// Paper basis: `r = 1/72` gives `N = 6` (bound `2.0e-17`),
+    /// The even/odd split evaluates the same polynomial `T_N(+-t)` with the
+    /// same bound. Paper basis: `r = 1/72` gives `N = 6` (bound `2.0e-17`),
     /// `r = 1/18` gives `N = 8` (bound `1.6e-17`).
     fn for_max_arg(r: f64) -> Self {
         if !(0.0..=MAX_TAYLOR_ARG).contains(&r) {
@@ -205,7 +233,7 @@ impl ExpKernel {
         }
         let growth = (2.0 * r).exp();
         let mut rk = r; // r^(N+1) for N = 0
-        for n in 1..=16u8 {
+        for n in 1..=MAX_TAYLOR_DEGREE {
             rk *= r;
             if rk * growth * INV_FACT[usize::from(n) + 1] <= TRUNCATION_TOL {
                 return ExpKernel::Taylor(n);
@@ -214,28 +242,39 @@ impl ExpKernel {
         ExpKernel::Libm
     }
 
+    /// The Taylor degree, if any.
+    fn degree(self) -> Option<u8> {
+        match self {
+            ExpKernel::Taylor(d) => Some(d),
+            ExpKernel::Libm => None,
+        }
+    }
+
     /// `exp(t)`.
     #[inline(always)]
     fn exp(self, t: f64) -> f64 {
         match self {
-            ExpKernel::Taylor(d) => {
-                dispatch_degree!(d, exp_taylor, t, 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15)
-            }
+            ExpKernel::Taylor(d) => dispatch_degree!(d, exp_taylor, (t)),
             ExpKernel::Libm => t.exp(),
         }
     }
-
-    /// `(exp(t), exp(-t))`.
-    #[inline(always)]
-    fn exp_pair(self, t: f64) -> (f64, f64) {
-        match self {
-            ExpKernel::Taylor(d) => {
-                dispatch_degree!(d, exp_pair_taylor, t, 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15)
-            }
-            ExpKernel::Libm => (t.exp(), (-t).exp()),
-        }
-    }
 }
+
+/// `exp(t)` on both lanes by the Taylor polynomial of degree `d`.
+#[inline(always)]
+fn exp_f2(d: u8, t: F2) -> F2 {
+    dispatch_degree!(d, exp_taylor_f2, (t))
+}
+
+/// `(exp(t), exp(-t))` on both lanes by the Taylor polynomial of degree `d`.
+#[inline(always)]
+fn exp_pair_f2_dyn(d: u8, t: F2) -> (F2, F2) {
+    dispatch_degree!(d, exp_pair_f2, (t))
+}
+
+/// `2^52 + 2^51`: adding and subtracting it rounds `|r| < 2^51` to the
+/// nearest integer (ties to even) in the current rounding mode.
+const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
 
 // ---------------------------------------------------------------------------
 // Separable Gaussians.
@@ -252,8 +291,10 @@ const MAX_RECURRENCE_STEPS: usize = 64;
 /// Relative tolerance on the spacing for a grid to count as evenly spaced.
 const SPACING_TOL: f64 = 1e-12;
 /// Largest accepted perturbation of the exponent caused by the means deviating
-/// from an exact arithmetic progression.
+/// from the progression `c_0 + j dc` (as computed in `f64`).
 const MEAN_DEVIATION_TOL: f64 = 1e-14;
+/// Most Gaussians per input on the lane path (straight-line code per size).
+const BLOCK_MAX: usize = 16;
 /// Safety factor on the bounds of `|u|` (rounding of the nearest-mean index).
 const ARG_MARGIN: f64 = 1.0 + 1e-6;
 
@@ -262,6 +303,8 @@ const ARG_MARGIN: f64 = 1.0 + 1e-6;
 struct UniformGrid {
     /// First mean `c_0`.
     c0: f64,
+    /// Spacing `dc`.
+    dc: f64,
     /// `1 / dc`.
     inv_dc: f64,
     /// `n - 1/2`: `x` is inside the grid's cells when `(x - c_0)/dc` lies in
@@ -277,8 +320,11 @@ struct UniformGrid {
     k_rec: usize,
     /// Kernel for `E1 = exp(-u^2/(2 s^2))`, `|u| <= dc/2`.
     e1: ExpKernel,
-    /// Kernel for `E2 = exp(u dc / s^2)` and its inverse.
+    /// Kernel for `E2 = exp(u dc / s^2)` (and `E2^-1`).
     e2: ExpKernel,
+    /// For the lane path (`n <= BLOCK_MAX`, `k_rec = n - 1`): row `m` holds
+    /// `g_|j-m|` for `j = 0..n`, rows padded to `BLOCK_MAX`; empty otherwise.
+    gtab: Vec<f64>,
 }
 
 impl UniformGrid {
@@ -315,10 +361,10 @@ impl UniformGrid {
         if k_rec == 0 {
             return None;
         }
-        // The recurrence places the Gaussian m+k at c_m + k dc instead of
-        // c_{m+k}; the difference is at most 2 * max_j |c_j - (c_0 + j dc)|
-        // and perturbs the exponent by at most 2 a |x - c| * that, with
-        // |x - c| <= (k_rec + 1/2) dc.
+        // The recurrence places Gaussian m+k at c_0 + (m+k) dc (lane path) or
+        // at c_m + k dc (scalar path) instead of c_{m+k}; the difference is at
+        // most 2 * max_j |c_j - (c_0 + j dc)| and perturbs the exponent by at
+        // most 2 a |x - c| times that, with |x - c| <= (k_rec + 1/2) dc.
         let dev = means
             .iter()
             .enumerate()
@@ -327,14 +373,26 @@ impl UniformGrid {
         if 4.0 * a * (k_rec as f64 + 0.5) * dc * dev > MEAN_DEVIATION_TOL {
             return None;
         }
-        let g = (0..=k_rec)
+        let g: Vec<f64> = (0..=k_rec)
             .map(|k| {
                 let kd = k as f64 * dc;
                 (kd * kd * neg_a).exp()
             })
             .collect();
+        let gtab = if n <= BLOCK_MAX && k_rec == n - 1 {
+            let mut t = vec![0.0; n * BLOCK_MAX];
+            for m in 0..n {
+                for j in 0..n {
+                    t[m * BLOCK_MAX + j] = g[m.abs_diff(j)];
+                }
+            }
+            t
+        } else {
+            Vec::new()
+        };
         Some(UniformGrid {
             c0: means[0],
+            dc,
             inv_dc: 1.0 / dc,
             r_max: n as f64 - 0.5,
             neg_a,
@@ -343,7 +401,15 @@ impl UniformGrid {
             k_rec,
             e1: ExpKernel::for_max_arg(0.25 * q * ARG_MARGIN),
             e2: ExpKernel::for_max_arg(q * ARG_MARGIN),
+            gtab,
         })
+    }
+
+    /// Whether the lane path covers the whole input: Taylor kernels, at most
+    /// [`BLOCK_MAX`] Gaussians and the recurrence reaching every Gaussian from
+    /// any nearest mean.
+    fn lane_ready(&self, n: usize) -> bool {
+        self.e1.degree().is_some() && self.e2.degree().is_some() && !self.gtab.is_empty() && n >= 2
     }
 }
 
@@ -360,6 +426,10 @@ struct InputBlock {
     cached: Vec<f64>,
     /// Recurrence data if the means are evenly spaced with one width.
     uniform: Option<UniformGrid>,
+    /// The lane path applies (see [`UniformGrid::lane_ready`]).
+    lane: bool,
+    /// Copy of the uniform grid's `gtab` (lane path), empty otherwise.
+    gtab: Vec<f64>,
 }
 
 impl InputBlock {
@@ -369,40 +439,61 @@ impl InputBlock {
         for x in [-1.0, 0.0, 1.0] {
             cached.extend(means.iter().zip(&neg_inv).map(|(&c, &k)| gauss(x, c, k)));
         }
+        let uniform = UniformGrid::detect(means, widths);
+        let lane = uniform
+            .as_ref()
+            .is_some_and(|ug| ug.lane_ready(means.len()));
+        let gtab = match &uniform {
+            Some(ug) if lane => ug.gtab.clone(),
+            _ => Vec::new(),
+        };
         InputBlock {
             offset,
             means: means.to_vec(),
             neg_inv,
             cached,
-            uniform: UniformGrid::detect(means, widths),
+            uniform,
+            lane,
+            gtab,
         }
     }
 
     /// Direct formula for Gaussians `range` of this input.
     #[inline(always)]
     fn eval_direct(&self, x: f64, out: &mut [f64], range: core::ops::Range<usize>) {
-        for j in range {
-            out[j] = gauss(x, self.means[j], self.neg_inv[j]);
+        for ((o, &c), &k) in out[range.clone()]
+            .iter_mut()
+            .zip(&self.means[range.clone()])
+            .zip(&self.neg_inv[range])
+        {
+            *o = gauss(x, c, k);
         }
     }
 
-    /// Evaluate this input's Gaussians into `out` (length `n` of this input).
+    /// The cached row for `x` in `{-1, 0, 1}` (the values of `sgn(qd)`).
     #[inline(always)]
-    fn eval(&self, x: f64, out: &mut [f64]) {
+    fn cached_row(&self, x: f64) -> Option<&[f64]> {
+        let n = self.means.len();
+        let start = if x == 0.0 {
+            n
+        } else if x == 1.0 {
+            2 * n
+        } else if x == -1.0 {
+            0
+        } else {
+            return None;
+        };
+        Some(&self.cached[start..start + n])
+    }
+
+    /// Evaluate this input's Gaussians into `out` (length `n` of this input),
+    /// one input at a time (scalar kernels).
+    #[inline(always)]
+    fn eval_scalar(&self, x: f64, out: &mut [f64]) {
         let n = self.means.len();
         debug_assert_eq!(out.len(), n);
-        // Inputs that take few values (sgn(qd)): cached rows.
-        let row = if x == 0.0 {
-            Some(n)
-        } else if x == 1.0 {
-            Some(2 * n)
-        } else if x == -1.0 {
-            Some(0)
-        } else {
-            None
-        };
-        if let Some(start) = row {
-            out.copy_from_slice(&self.cached[start..start + n]);
+        if let Some(row) = self.cached_row(x) {
+            out.copy_from_slice(row);
             return;
         }
         if let Some(ug) = &self.uniform {
@@ -410,39 +501,226 @@ impl InputBlock {
             // Also false for NaN: the direct formula then propagates it.
             if r >= -0.5 && r <= ug.r_max {
                 let m = ((r + 0.5) as usize).min(n - 1);
-                self.eval_recurrence(ug, x, m, out);
+                let u = x - self.means[m];
+                let e1 = ug.e1.exp(ug.neg_a * u * u);
+                let e2 = ug.e2.exp(ug.b * u);
+                self.recurrence(ug, x, m, e1, e2, out);
                 return;
             }
         }
         self.eval_direct(x, out, 0..n);
     }
 
-    /// `y_{m+k} = E1 E2^k g_k` around the nearest mean `m` (see
-    /// [`SeparableGaussian`]).
+    /// Scalar recurrence `y_{m+k} = E1 E2^k g_k` around the nearest mean `m`
+    /// (see [`SeparableGaussian`]), the direct formula beyond `k_rec`.
     #[inline(always)]
-    fn eval_recurrence(&self, ug: &UniformGrid, x: f64, m: usize, out: &mut [f64]) {
+    fn recurrence(&self, ug: &UniformGrid, x: f64, m: usize, e1: f64, e2: f64, out: &mut [f64]) {
         let n = self.means.len();
-        let u = x - self.means[m];
-        let e1 = ug.e1.exp(ug.neg_a * u * u);
-        let (e2, e2_inv) = ug.e2.exp_pair(ug.b * u);
         out[m] = e1;
         let kf = (n - 1 - m).min(ug.k_rec);
         let mut p = e1;
-        for k in 1..=kf {
+        for (o, &g) in out[m + 1..m + 1 + kf].iter_mut().zip(&ug.g[1..=kf]) {
             p *= e2;
-            out[m + k] = p * ug.g[k];
+            *o = p * g;
         }
         let kb = m.min(ug.k_rec);
+        let e2_inv = 1.0 / e2;
         let mut p = e1;
-        for k in 1..=kb {
+        for (o, &g) in out[m - kb..m].iter_mut().rev().zip(&ug.g[1..=kb]) {
             p *= e2_inv;
-            out[m - k] = p * ug.g[k];
+            *o = p * g;
         }
         if m + kf + 1 < n {
             self.eval_direct(x, out, m + kf + 1..n);
         }
         if kb < m {
             self.eval_direct(x, out, 0..m - kb);
+        }
+    }
+
+    /// Lane-path row for `N = n` Gaussians:
+    /// `y_j = (E1 E2^-m) g_|j-m| E2^j`, all `j` at once, two Gaussians per
+    /// vector operation: `E2^-m` by binary powering of `E2^-1` (from the
+    /// even/odd split), then `[E2^j, E2^(j+1)]` by a chain of `E2^2` steps.
+    /// Straight-line code for a constant `N`. Requires
+    /// [`UniformGrid::lane_ready`].
+    #[inline(always)]
+    fn lane_row<const N: usize>(&self, m: usize, e: [f64; 3], out: &mut [f64]) {
+        let [e1, e2, e2_inv] = e;
+        let out = &mut out[..N];
+        // E2^-m, m < 16 (4 bits).
+        let mut pm = 1.0;
+        let mut sq = e2_inv;
+        let mut bits = m;
+        for _ in 0..4 {
+            pm *= if bits & 1 == 1 { sq } else { 1.0 };
+            sq *= sq;
+            bits >>= 1;
+        }
+        let bm = F2::splat(e1 * pm);
+        let step = F2::splat(e2 * e2);
+        let mut p = F2::new(1.0, e2);
+        let g = &self.gtab[m * BLOCK_MAX..(m + 1) * BLOCK_MAX];
+        let mut j = 0;
+        while j + 1 < N {
+            bm.mul(F2::load(&g[j..])).mul(p).store(&mut out[j..]);
+            p = p.mul(step);
+            j += 2;
+        }
+        if j < N {
+            out[j] = bm.mul(F2::load(&g[j..])).mul(p).lo();
+        }
+    }
+}
+
+/// The integer `m < 2^16` held in the low mantissa bits of `m + ROUND_MAGIC`.
+#[inline(always)]
+fn index_bits(bits: u64) -> usize {
+    (bits & 0xffff) as usize
+}
+
+/// `x` is one of the cached values `-1, 0, 1`.
+#[inline(always)]
+fn is_cached_value(x: f64) -> bool {
+    x == 0.0 || x.abs() == 1.0
+}
+
+impl InputBlock {
+    /// [`InputBlock::eval_scalar`] into this input's part of the full `Y`.
+    #[inline(always)]
+    fn eval_scalar_into(&self, x: f64, y: &mut [f64]) {
+        if self.lane && is_cached_value(x) {
+            self.lane_cached_into(x, y);
+            return;
+        }
+        let n = self.means.len();
+        self.eval_scalar(x, &mut y[self.offset..self.offset + n]);
+    }
+
+    /// Copy the first `N` values of `src` into `dst` two at a time
+    /// (straight-line code; avoids a `memcpy` call for short rows).
+    #[inline(always)]
+    fn copy_row<const N: usize>(src: &[f64], dst: &mut [f64]) {
+        let (src, dst) = (&src[..N], &mut dst[..N]);
+        let mut j = 0;
+        while j + 1 < N {
+            F2::load(&src[j..]).store(&mut dst[j..]);
+            j += 2;
+        }
+        if j < N {
+            dst[j] = src[j];
+        }
+    }
+
+    /// The cached row for `x` (which must be `-1`, `0` or `1`) into this
+    /// input's part of the full `Y`; lane inputs only (`2 <= n <= 16`).
+    #[inline(always)]
+    fn lane_cached_into(&self, x: f64, y: &mut [f64]) {
+        let n = self.means.len();
+        let start = if x == 0.0 {
+            n
+        } else if x == 1.0 {
+            2 * n
+        } else {
+            0
+        };
+        let src = &self.cached[start..];
+        let out = &mut y[self.offset..];
+        match n {
+            2 => Self::copy_row::<2>(src, out),
+            3 => Self::copy_row::<3>(src, out),
+            4 => Self::copy_row::<4>(src, out),
+            5 => Self::copy_row::<5>(src, out),
+            6 => Self::copy_row::<6>(src, out),
+            7 => Self::copy_row::<7>(src, out),
+            8 => Self::copy_row::<8>(src, out),
+            9 => Self::copy_row::<9>(src, out),
+            10 => Self::copy_row::<10>(src, out),
+            11 => Self::copy_row::<11>(src, out),
+            12 => Self::copy_row::<12>(src, out),
+            13 => Self::copy_row::<13>(src, out),
+            14 => Self::copy_row::<14>(src, out),
+            15 => Self::copy_row::<15>(src, out),
+            _ => Self::copy_row::<16>(src, out),
+        }
+    }
+
+    /// [`InputBlock::lane_row`] for this input's `n` (2..=16), into its part
+    /// of the full `Y`.
+    #[inline(always)]
+    fn lane_row_into(&self, m: usize, e: [f64; 3], y: &mut [f64]) {
+        let out = &mut y[self.offset..];
+        match self.means.len() {
+            2 => self.lane_row::<2>(m, e, out),
+            3 => self.lane_row::<3>(m, e, out),
+            4 => self.lane_row::<4>(m, e, out),
+            5 => self.lane_row::<5>(m, e, out),
+            6 => self.lane_row::<6>(m, e, out),
+            7 => self.lane_row::<7>(m, e, out),
+            8 => self.lane_row::<8>(m, e, out),
+            9 => self.lane_row::<9>(m, e, out),
+            10 => self.lane_row::<10>(m, e, out),
+            11 => self.lane_row::<11>(m, e, out),
+            12 => self.lane_row::<12>(m, e, out),
+            13 => self.lane_row::<13>(m, e, out),
+            14 => self.lane_row::<14>(m, e, out),
+            15 => self.lane_row::<15>(m, e, out),
+            _ => self.lane_row::<16>(m, e, out),
+        }
+    }
+}
+
+/// Lane parameters of two inputs side by side (a dummy lane has zeros and
+/// is never used).
+#[derive(Debug, Clone, Copy)]
+struct PairParams {
+    c0: F2,
+    inv_dc: F2,
+    dc: F2,
+    /// `n - 1`.
+    nm1: F2,
+    neg_a: F2,
+    b: F2,
+    /// `n - 1/2`, per lane.
+    r_max: [f64; 2],
+    /// The lane path applies to the lane.
+    lane: [bool; 2],
+}
+
+impl PairParams {
+    fn new(blocks: &[InputBlock]) -> Self {
+        let get = |l: usize| -> ([f64; 7], bool) {
+            match blocks.get(l) {
+                Some(b) if b.lane => {
+                    let ug = b.uniform.as_ref().expect("lane implies uniform");
+                    (
+                        [
+                            ug.c0,
+                            ug.inv_dc,
+                            ug.dc,
+                            (b.means.len() - 1) as f64,
+                            ug.neg_a,
+                            ug.b,
+                            ug.r_max,
+                        ],
+                        true,
+                    )
+                }
+                _ => ([0.0; 7], false),
+            }
+        };
+        let (p0, l0) = get(0);
+        let (p1, l1) = get(1);
+        let f = |i: usize| F2::new(p0[i], p1[i]);
+        PairParams {
+            c0: f(0),
+            inv_dc: f(1),
+            dc: f(2),
+            nm1: f(3),
+            neg_a: f(4),
+            b: f(5),
+            r_max: [p0[6], p1[6]],
+            lane: [l0, l1],
         }
     }
 }
@@ -453,7 +731,7 @@ impl InputBlock {
 ///
 /// # Evaluation
 ///
-/// For each input, in this order:
+/// Inputs are taken in pairs; for each input:
 ///
 /// 1. **Cached rows.** If `x_i` is exactly `-1.0`, `0.0` or `1.0` (the values
 ///    of `sgn(qd)`), the row computed at construction by the direct formula is
@@ -462,31 +740,39 @@ impl InputBlock {
 ///    at construction: every gap equals `dc` within `1e-12` relative).
 ///    With `m` the mean nearest `x_i` and `u = x_i - c_m` (`|u| <= dc/2` inside
 ///    the grid), `y_{m+k} = E1 E2^k g_k` where `E1 = exp(-u^2/(2s^2))`,
-///    `E2 = exp(u dc/s^2)` and `g_k = exp(-k^2 dc^2/(2s^2))` is precomputed;
-///    `E2^-1` comes with `E2` from the even/odd split of one polynomial. For
-///    the small arguments `|u^2/(2s^2)| <= dc^2/(8s^2)` and
+///    `E2 = exp(u dc/s^2)` and `g_k = exp(-k^2 dc^2/(2s^2))` is precomputed.
+///    For the small arguments `|u^2/(2s^2)| <= dc^2/(8s^2)` and
 ///    `|u dc/s^2| <= dc^2/(2s^2)` (paper: `1/72` and `1/18`) a Taylor
 ///    polynomial whose degree is chosen at construction replaces `exp`
-///    (truncation below `2^-55`, see the proof at `ExpKernel::for_max_arg`);
-///    for larger arguments `exp` is called twice per input instead of `n`
-///    times. Gaussians with `k^2 dc^2 / (2 s^2) > 64` (values below about
-///    `e^-64`) or `|k| > 64` use the direct formula.
+///    (truncation below `2^-55`, see the proof at `ExpKernel::for_max_arg`),
+///    and `E2^-1` comes with `E2` from the even/odd split of the same
+///    polynomial. Then the two inputs of a pair are computed side by side in
+///    SSE2 lanes (kernels), and each row two Gaussians at a time
+///    (`[E1 E2^2p, E1 E2^(2p+1)] * E2^2` per step). For larger arguments
+///    `exp` is called twice per input instead of `n` times (scalar path).
+///    Gaussians with `k^2 dc^2 / (2 s^2) > 64` (values below about `e^-64`) or
+///    `|k| > 64` use the direct formula.
 /// 3. **Direct formula** otherwise (`x_i` outside the grid's cells, uneven
 ///    means, different widths, non-finite `x_i`: NaN propagates, infinities give 0).
 ///
 /// # Accuracy of the recurrence (relative to the direct formula)
 ///
-/// Worst-case sum, in units of `u = 2^-53`: the direct formula's own rounding
+/// Worst-case sum, with `u = 2^-53`: the direct formula's own rounding
 /// of its exponent `T <= 64 (1 + 1/(2k))^2 <= 144` (about `2 T u`, `<= 3.2e-14`),
-/// the same for `g_k` (`<= 1.4e-14`), the power chain (`k (1.3 + 0.5) u` plus
-/// `E1`, `<= 1.3e-14` for `k <= 64`), and the means' deviation from an exact
-/// progression (gated at `1e-14`): below `7e-14`, inside the `1e-13` the
+/// the same for `g_k` (`<= 1.4e-14`), the power chain (`k (1.3 + 1) u` plus
+/// `E1`, `<= 1.7e-14` for `k <= 64`), and the means' deviation from an exact
+/// progression (gated at `1e-14`): below `7.5e-14`, inside the `1e-13` the
 /// property tests check.
 #[derive(Debug, Clone)]
 pub struct SeparableGaussian {
     means: Vec<Vec<f64>>,
     widths: Vec<Vec<f64>>,
     inputs: Vec<InputBlock>,
+    /// One per pair of inputs (the last may hold a dummy lane).
+    pairs: Vec<PairParams>,
+    /// Taylor degrees `[E1, E2]` of the lane path: the largest degree any lane
+    /// input needs (a higher degree only lowers the truncation error).
+    lane_degree: [u8; 2],
     n_basis: usize,
 }
 
@@ -536,7 +822,7 @@ impl SeparableGaussian {
             }
         }
         let mut offset = 0;
-        let inputs = means
+        let inputs: Vec<InputBlock> = means
             .iter()
             .zip(&widths)
             .map(|(m, w)| {
@@ -545,10 +831,29 @@ impl SeparableGaussian {
                 b
             })
             .collect();
+        let pairs: Vec<PairParams> = inputs.chunks(2).map(PairParams::new).collect();
+        let lane_inputs = || {
+            inputs
+                .iter()
+                .filter(|b| b.lane)
+                .filter_map(|b| b.uniform.as_ref())
+        };
+        let lane_degree = [
+            lane_inputs()
+                .filter_map(|ug| ug.e1.degree())
+                .max()
+                .unwrap_or(0),
+            lane_inputs()
+                .filter_map(|ug| ug.e2.degree())
+                .max()
+                .unwrap_or(0),
+        ];
         Ok(SeparableGaussian {
             means,
             widths,
             inputs,
+            pairs,
+            lane_degree,
             n_basis: offset,
         })
     }
@@ -640,13 +945,74 @@ impl Basis for SeparableGaussian {
         self.n_basis
     }
 
+    /// Inputs in pairs: the kernels `E1, E2, E2^-1` of both inputs of a pair
+    /// side by side in two SIMD lanes, then each row (cached copy, lane
+    /// recurrence, scalar recurrence or direct formula). Does not allocate.
     #[inline]
     fn eval(&self, x: &[f64], out: &mut [f64]) {
         debug_assert_eq!(x.len(), self.inputs.len());
         debug_assert_eq!(out.len(), self.n_basis);
-        for (b, &xi) in self.inputs.iter().zip(x) {
-            let n = b.means.len();
-            b.eval(xi, &mut out[b.offset..b.offset + n]);
+        let [d1, d2] = self.lane_degree;
+        let n_in = self.inputs.len();
+        let mut i = 0;
+        while i < n_in {
+            let pp = &self.pairs[i / 2];
+            let has1 = i + 1 < n_in;
+            let x0 = x[i];
+            let x1 = if has1 { x[i + 1] } else { 0.0 };
+            // Lanes that need the kernels: lane inputs not on a cached value.
+            let want = [
+                pp.lane[0] && !is_cached_value(x0),
+                has1 && pp.lane[1] && !is_cached_value(x1),
+            ];
+            if !(want[0] || want[1]) {
+                self.inputs[i].eval_scalar_into(x0, out);
+                if has1 {
+                    self.inputs[i + 1].eval_scalar_into(x1, out);
+                }
+                i += 2;
+                continue;
+            }
+            let xs = F2::new(x0, x1);
+            let r = xs.sub(pp.c0).mul(pp.inv_dc);
+            // Nearest mean: clamp to [0, n-1] (NaN -> 0), then round by the
+            // magic constant, whose low mantissa bits are then the index.
+            let magic = F2::splat(ROUND_MAGIC);
+            let rounded = r.max(F2::splat(0.0)).min(pp.nm1).add(magic);
+            let mf = rounded.sub(magic);
+            let u = xs.sub(pp.c0.add(mf.mul(pp.dc)));
+            let t1 = pp.neg_a.mul(u).mul(u);
+            let t2 = pp.b.mul(u);
+            let e1 = exp_f2(d1, t1);
+            let (e2, e2_inv) = exp_pair_f2_dyn(d2, t2);
+            // Lane 0.
+            let b = &self.inputs[i];
+            let rl = r.lo();
+            // Also false for NaN: the direct formula then propagates it.
+            if want[0] && rl >= -0.5 && rl <= pp.r_max[0] {
+                b.lane_row_into(
+                    index_bits(rounded.lo_bits()),
+                    [e1.lo(), e2.lo(), e2_inv.lo()],
+                    out,
+                );
+            } else {
+                b.eval_scalar_into(x0, out);
+            }
+            // Lane 1.
+            if has1 {
+                let b = &self.inputs[i + 1];
+                let rh = r.hi();
+                if want[1] && rh >= -0.5 && rh <= pp.r_max[1] {
+                    b.lane_row_into(
+                        index_bits(rounded.hi_bits()),
+                        [e1.hi(), e2.hi(), e2_inv.hi()],
+                        out,
+                    );
+                } else {
+                    b.eval_scalar_into(x1, out);
+                }
+            }
+            i += 2;
         }
     }
 }

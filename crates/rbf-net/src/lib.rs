@@ -31,6 +31,7 @@ mod basis;
 mod error;
 mod law;
 mod net;
+mod simd;
 
 pub use basis::{AnyBasis, Basis, JointGaussian, SeparableGaussian};
 pub use error::RbfError;
