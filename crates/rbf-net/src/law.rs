@@ -18,7 +18,7 @@
 use faer::{MatMut, MatRef};
 
 use crate::RbfError;
-use crate::net::{dot, frobenius_norm};
+use crate::net::{dot, dot_cols, frobenius_norm};
 
 /// Learning rate `eta` (paper eq. 21): a positive scalar, or a positive
 /// diagonal with one entry per basis function (`eta in R^{n_psi x n_psi}`).
@@ -194,9 +194,7 @@ fn frobenius_inner(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> f64 {
     } else {
         let mut s = 0.0;
         for j in 0..a.ncols() {
-            for i in 0..a.nrows() {
-                s += a[(i, j)] * b[(i, j)];
-            }
+            s += dot_cols(a, b, j);
         }
         s
     }

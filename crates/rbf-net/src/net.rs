@@ -26,6 +26,25 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     ((s[0] + s[1]) + (s[2] + s[3])) + tail
 }
 
+/// [`dot`] of column `j` of two equally shaped views by element access, with
+/// the same association (so strided views give the same bits).
+#[inline]
+pub(crate) fn dot_cols(a: MatRef<'_, f64>, b: MatRef<'_, f64>, j: usize) -> f64 {
+    let n = a.nrows();
+    let n4 = n / 4 * 4;
+    let mut s = [0.0f64; 4];
+    for i in (0..n4).step_by(4) {
+        for (l, sl) in s.iter_mut().enumerate() {
+            *sl += a[(i + l, j)] * b[(i + l, j)];
+        }
+    }
+    let mut tail = 0.0;
+    for i in n4..n {
+        tail += a[(i, j)] * b[(i, j)];
+    }
+    ((s[0] + s[1]) + (s[2] + s[3])) + tail
+}
+
 /// `out = weights^T y` (eq. 19): `weights` is `n_basis x n_outputs`, `y` has
 /// `n_basis` entries, `out` has `n_outputs`. Does not allocate.
 ///
@@ -77,9 +96,7 @@ pub fn frobenius_norm(a: MatRef<'_, f64>) -> f64 {
     } else {
         let mut s = 0.0;
         for j in 0..a.ncols() {
-            for i in 0..a.nrows() {
-                s += a[(i, j)] * a[(i, j)];
-            }
+            s += dot_cols(a, a, j);
         }
         s
     };

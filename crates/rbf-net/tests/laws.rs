@@ -1,0 +1,402 @@
+//! Law checked: each learning law's rate is its formula, and the robust laws
+//! keep their invariant sets under forward Euler exactly as the simulation
+//! integrates them (`Theta += Ts * rate`, then `law.project(Theta)`):
+//! - Gradient (eq. 21) `eta Y e^T`; e-modification (eq. 28)
+//!   `eta Y e^T - delta |e| eta Theta`; sigma-modification
+//!   `eta Y e^T - sigma eta Theta` (scalar and diagonal `eta`, contiguous and
+//!   strided views); e-mod with `delta = 0` equals the gradient law.
+//! - e-mod bound `|Theta_k| <= max(|Theta_0|, Y_max / delta)` when
+//!   `Ts eta delta |e| <= 1`; sigma-mod bound `max(|Theta_0|, Y_max E_max / sigma)`
+//!   when `Ts eta sigma <= 1`; projection never leaves its ball; the dead zone
+//!   freezes the weights bitwise inside it. The plain gradient law breaks the
+//!   e-mod bound (teeth).
+
+use faer::{Mat, MatMut, MatRef};
+use proptest::prelude::*;
+use rbf_net::{
+    AnyLaw, DeadZone, EModification, Gradient, LearningLaw, LearningRate, Projection,
+    SigmaModification, frobenius_norm,
+};
+
+/// Independent formula: `eta_i (y_i e_j - c Theta_ij)` written as
+/// `eta_i y_i e_j - c eta_i Theta_ij`.
+fn formula(eta: &[f64], y: &[f64], e: &[f64], c: f64, theta: &[f64]) -> Vec<f64> {
+    let n = y.len();
+    let mut out = vec![0.0; theta.len()];
+    for j in 0..e.len() {
+        for i in 0..n {
+            out[j * n + i] = eta[i] * y[i] * e[j] - c * eta[i] * theta[j * n + i];
+        }
+    }
+    out
+}
+
+fn rate(law: &impl LearningLaw, y: &[f64], e: &[f64], theta: &[f64]) -> Vec<f64> {
+    let (n, m) = (y.len(), e.len());
+    let mut out = vec![f64::NAN; n * m];
+    law.weight_rate(
+        y,
+        e,
+        MatRef::from_column_major_slice(theta, n, m),
+        MatMut::from_column_major_slice_mut(&mut out, n, m),
+    );
+    out
+}
+
+/// The same rate through row-major (strided) views, returned column-major.
+fn rate_strided(law: &impl LearningLaw, y: &[f64], e: &[f64], theta: &[f64]) -> Vec<f64> {
+    let (n, m) = (y.len(), e.len());
+    let mut theta_rm = vec![0.0; n * m];
+    for j in 0..m {
+        for i in 0..n {
+            theta_rm[i * m + j] = theta[j * n + i];
+        }
+    }
+    let mut out_rm = vec![f64::NAN; n * m];
+    law.weight_rate(
+        y,
+        e,
+        MatRef::from_row_major_slice(&theta_rm, n, m),
+        MatMut::from_row_major_slice_mut(&mut out_rm, n, m),
+    );
+    let mut out = vec![0.0; n * m];
+    for j in 0..m {
+        for i in 0..n {
+            out[j * n + i] = out_rm[i * m + j];
+        }
+    }
+    out
+}
+
+fn norm2(v: &[f64]) -> f64 {
+    v.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+fn fro(theta: &[f64], n: usize) -> f64 {
+    frobenius_norm(MatRef::from_column_major_slice(theta, n, theta.len() / n))
+}
+
+/// Euler step exactly as the simulator does it.
+fn euler(law: &impl LearningLaw, ts: f64, y: &[f64], e: &[f64], theta: &mut [f64]) {
+    let r = rate(law, y, e, theta);
+    for (t, r) in theta.iter_mut().zip(&r) {
+        *t += ts * r;
+    }
+    let n = y.len();
+    let m = e.len();
+    law.project(MatMut::from_column_major_slice_mut(theta, n, m));
+}
+
+fn close(a: &[f64], b: &[f64], tol: f64) -> bool {
+    a.iter()
+        .zip(b)
+        .all(|(x, y)| (x - y).abs() <= tol * (1.0 + x.abs().max(y.abs())))
+}
+
+/// (n_basis, n_out, y, e, theta, eta_diag)
+fn case() -> impl Strategy<Value = (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>)> {
+    (1usize..12, 1usize..4).prop_flat_map(|(n, m)| {
+        (
+            proptest::collection::vec(0.0f64..1.0, n),
+            proptest::collection::vec(-2.0f64..2.0, m),
+            proptest::collection::vec(-3.0f64..3.0, n * m),
+            proptest::collection::vec(0.01f64..2.0, n),
+        )
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(128))]
+
+    #[test]
+    fn rates_are_their_formulas((y, e, theta, d) in case(), delta in 0.0f64..1.0, sigma in 0.0f64..1.0) {
+        let n = y.len();
+        let en = norm2(&e);
+        for eta in [LearningRate::Scalar(d[0]), LearningRate::Diagonal(d.clone())] {
+            let etav: Vec<f64> = (0..n).map(|i| eta.get(i)).collect();
+            let g = Gradient::new(eta.clone()).unwrap();
+            let em = EModification::new(eta.clone(), delta).unwrap();
+            let sm = SigmaModification::new(eta.clone(), sigma).unwrap();
+            prop_assert!(close(&rate(&g, &y, &e, &theta), &formula(&etav, &y, &e, 0.0, &theta), 1e-15));
+            prop_assert!(close(&rate(&em, &y, &e, &theta), &formula(&etav, &y, &e, delta * en, &theta), 1e-13));
+            prop_assert!(close(&rate(&sm, &y, &e, &theta), &formula(&etav, &y, &e, sigma, &theta), 1e-13));
+            // Strided views give the same bits.
+            prop_assert_eq!(rate(&g, &y, &e, &theta), rate_strided(&g, &y, &e, &theta));
+            prop_assert_eq!(rate(&em, &y, &e, &theta), rate_strided(&em, &y, &e, &theta));
+            prop_assert_eq!(rate(&sm, &y, &e, &theta), rate_strided(&sm, &y, &e, &theta));
+            // AnyLaw dispatches to the same code.
+            prop_assert_eq!(rate(&AnyLaw::from(em.clone()), &y, &e, &theta), rate(&em, &y, &e, &theta));
+        }
+    }
+
+    #[test]
+    fn emod_with_zero_delta_is_gradient((y, e, theta, d) in case()) {
+        for eta in [LearningRate::Scalar(d[0]), LearningRate::Diagonal(d.clone())] {
+            let g = rate(&Gradient::new(eta.clone()).unwrap(), &y, &e, &theta);
+            let em = rate(&EModification::new(eta.clone(), 0.0).unwrap(), &y, &e, &theta);
+            let sm = rate(&SigmaModification::new(eta, 0.0).unwrap(), &y, &e, &theta);
+            // `==` on f64: equal values (+0 and -0 compare equal).
+            prop_assert_eq!(&g, &em);
+            prop_assert_eq!(&g, &sm);
+        }
+    }
+
+    // Derivation (scalar eta, forward Euler): Theta_{k+1} = Theta_k + Ts eta
+    // (Y e^T - delta |e| Theta_k) = (1 - a) Theta_k + Ts eta Y e^T with
+    // a = Ts eta delta |e| in [0, 1]. |Y e^T|_F = |Y| |e|, so
+    // |Ts eta Y e^T|_F = a |Y| / delta <= a Y_max / delta, hence
+    // |Theta_{k+1}| <= (1 - a) |Theta_k| + a Y_max / delta
+    //             <= max(|Theta_k|, Y_max / delta), and by induction
+    // |Theta_k| <= max(|Theta_0|, Y_max / delta).
+    #[test]
+    fn emod_bound_under_adversarial_sequences(
+        n in 1usize..8,
+        m in 1usize..3,
+        steps in proptest::collection::vec(
+            (proptest::collection::vec(0.0f64..1.0, 8), proptest::collection::vec(-1.0f64..1.0, 2), 0.0f64..1.0, any::<bool>()),
+            1..200,
+        ),
+        theta0 in proptest::collection::vec(-2.0f64..2.0, 16),
+        eta in 0.1f64..50.0,
+        delta in 0.05f64..2.0,
+        y_max in 0.1f64..3.0,
+    ) {
+        let ts = 1e-2;
+        let law = EModification::new(LearningRate::Scalar(eta), delta).unwrap();
+        // |e| up to the largest value allowed by Ts eta delta |e| <= 1.
+        let e_cap = 1.0 / (ts * eta * delta);
+        let mut theta = theta0[..n * m].to_vec();
+        let bound = fro(&theta, n).max(y_max / delta);
+        for (yr, er, scale, aligned) in &steps {
+            // |Y| <= y_max.
+            let y: Vec<f64> = yr[..n].iter().map(|v| v * y_max / (n as f64).sqrt()).collect();
+            let mut e: Vec<f64> = er[..m].to_vec();
+            if *aligned {
+                // Push outward: e along Theta^T Y (the growth direction).
+                let mut out = vec![0.0; m];
+                rbf_net::network_output(MatRef::from_column_major_slice(&theta, n, m), &y, &mut out);
+                if norm2(&out) > 0.0 {
+                    e = out;
+                }
+            }
+            let en = norm2(&e);
+            if en > 0.0 {
+                for v in &mut e {
+                    *v *= scale * e_cap / en;
+                }
+            }
+            euler(&law, ts, &y, &e, &mut theta);
+            prop_assert!(fro(&theta, n) <= bound * (1.0 + 1e-12), "{} > {}", fro(&theta, n), bound);
+        }
+    }
+
+    // Derivation: Theta_{k+1} = (1 - b) Theta_k + Ts eta Y e^T with
+    // b = Ts eta sigma in [0, 1] and |Ts eta Y e^T| <= b Y_max E_max / sigma,
+    // so |Theta_k| <= max(|Theta_0|, Y_max E_max / sigma).
+    #[test]
+    fn sigma_mod_bound_under_adversarial_sequences(
+        n in 1usize..8,
+        m in 1usize..3,
+        steps in proptest::collection::vec(
+            (proptest::collection::vec(0.0f64..1.0, 8), proptest::collection::vec(-1.0f64..1.0, 2)),
+            1..200,
+        ),
+        theta0 in proptest::collection::vec(-2.0f64..2.0, 16),
+        sigma in 0.05f64..2.0,
+        y_max in 0.1f64..3.0,
+        e_max in 0.1f64..5.0,
+    ) {
+        let ts = 1e-2;
+        // Largest eta allowed by Ts eta sigma <= 1.
+        let eta = 1.0 / (ts * sigma);
+        let law = SigmaModification::new(LearningRate::Scalar(eta), sigma).unwrap();
+        let mut theta = theta0[..n * m].to_vec();
+        let bound = fro(&theta, n).max(y_max * e_max / sigma);
+        for (yr, er) in &steps {
+            let y: Vec<f64> = yr[..n].iter().map(|v| v * y_max / (n as f64).sqrt()).collect();
+            let mut e: Vec<f64> = er[..m].to_vec();
+            let en = norm2(&e);
+            if en > 0.0 {
+                for v in &mut e {
+                    *v *= e_max / en;
+                }
+            }
+            euler(&law, ts, &y, &e, &mut theta);
+            prop_assert!(fro(&theta, n) <= bound * (1.0 + 1e-12));
+        }
+    }
+
+    #[test]
+    fn projection_never_leaves_its_ball(
+        n in 1usize..8,
+        m in 1usize..3,
+        steps in proptest::collection::vec(
+            (proptest::collection::vec(0.0f64..1.0, 8), proptest::collection::vec(-5.0f64..5.0, 2)),
+            1..200,
+        ),
+        theta0 in proptest::collection::vec(-2.0f64..2.0, 16),
+        bound in 0.01f64..3.0,
+        eta in 0.1f64..100.0,
+    ) {
+        let ts = 1e-2;
+        let inner = Gradient::new(LearningRate::Scalar(eta)).unwrap();
+        let law = Projection::new(inner.clone(), bound).unwrap();
+        let mut theta = theta0[..n * m].to_vec();
+        law.project(MatMut::from_column_major_slice_mut(&mut theta, n, m));
+        prop_assert!(fro(&theta, n) <= bound);
+        for (yr, er) in &steps {
+            let y = &yr[..n];
+            let e = &er[..m];
+            // On the boundary the rate has no outward component.
+            let r = rate(&law, y, e, &theta);
+            let t = fro(&theta, n);
+            if t >= bound {
+                // Up to rounding relative to the inner rate.
+                let ip: f64 = r.iter().zip(&theta).map(|(a, b)| a * b).sum();
+                let rn = norm2(&rate(&inner, y, e, &theta));
+                prop_assert!(ip <= 1e-12 * rn * t, "outward rate {ip}");
+            }
+            euler(&law, ts, y, e, &mut theta);
+            prop_assert!(fro(&theta, n) <= bound, "{} > {}", fro(&theta, n), bound);
+        }
+    }
+
+    #[test]
+    fn dead_zone_freezes_bitwise_inside(
+        (y, e, theta, d) in case(),
+        d0 in 0.0f64..4.0,
+    ) {
+        let inner = EModification::new(LearningRate::Diagonal(d), 0.3).unwrap();
+        let law = DeadZone::new(inner.clone(), d0).unwrap();
+        let mut stepped = theta.clone();
+        euler(&law, 1e-3, &y, &e, &mut stepped);
+        if norm2(&e) <= d0 {
+            for (a, b) in stepped.iter().zip(&theta) {
+                prop_assert_eq!(a.to_bits(), b.to_bits());
+            }
+        } else {
+            prop_assert_eq!(rate(&law, &y, &e, &theta), rate(&inner, &y, &e, &theta));
+        }
+    }
+}
+
+#[test]
+fn dead_zone_keeps_negative_zero_weights() {
+    // -0.0 + Ts * rate must stay -0.0 bitwise inside the dead zone.
+    let law = DeadZone::new(Gradient::new(LearningRate::Scalar(1.0)).unwrap(), 1.0).unwrap();
+    let mut theta: Vec<f64> = vec![-0.0, 0.0, 1.5];
+    let before: Vec<u64> = theta.iter().map(|v: &f64| v.to_bits()).collect();
+    euler(&law, 1e-4, &[1.0, 1.0, 1.0], &[0.5], &mut theta);
+    let after: Vec<u64> = theta.iter().map(|v: &f64| v.to_bits()).collect();
+    assert_eq!(before, after);
+}
+
+#[test]
+fn plain_gradient_breaks_the_emod_bound() {
+    // Teeth: constant Y and e_f, no leakage: Theta grows linearly,
+    // |Theta_k| = k Ts eta |Y| |e|, past Y_max / delta.
+    let (n, m) = (4, 2);
+    let y = vec![0.5; n]; // |Y| = 1
+    let e = vec![0.6, 0.8]; // |e| = 1
+    let (eta, delta, ts) = (1.0, 0.5, 1e-2);
+    let bound = 1.0 / delta; // Theta_0 = 0, Y_max = 1
+    let grad = Gradient::new(LearningRate::Scalar(eta)).unwrap();
+    let emod = EModification::new(LearningRate::Scalar(eta), delta).unwrap();
+    let mut tg = vec![0.0; n * m];
+    let mut te = vec![0.0; n * m];
+    for _ in 0..3000 {
+        euler(&grad, ts, &y, &e, &mut tg);
+        euler(&emod, ts, &y, &e, &mut te);
+    }
+    let expected = 3000.0 * ts * eta;
+    assert!((fro(&tg, n) - expected).abs() < 1e-9 * expected);
+    assert!(fro(&tg, n) > 4.0 * bound);
+    assert!(fro(&te, n) <= bound * (1.0 + 1e-12));
+    // The e-mod weights converge to the fixed point Y e^T / (delta |e|),
+    // whose norm is |Y| / delta = bound (contraction (1 - 0.005)^3000).
+    assert!((fro(&te, n) - bound).abs() < 1e-3);
+}
+
+#[test]
+fn projection_rate_removes_only_the_outward_part() {
+    // Independent derivation: on the sphere |Theta| = b with inner rate r,
+    // the projected rate is r - (<Theta, r>/|Theta|^2) Theta if <Theta, r> > 0.
+    let law = Projection::new(Gradient::new(LearningRate::Scalar(1.0)).unwrap(), 1.0).unwrap();
+    let theta = [0.6, 0.8]; // |Theta| = 1
+    let y = [1.0, 0.0];
+    // r = Y e^T = [2, 0]; <Theta, r> = 1.2 > 0; projected r = [2, 0] - 1.2 [0.6, 0.8].
+    let r = rate(&law, &y, &[2.0], &theta);
+    assert!((r[0] - (2.0 - 1.2 * 0.6)).abs() < 1e-15);
+    assert!((r[1] - (0.0 - 1.2 * 0.8)).abs() < 1e-15);
+    // Inward rate (e = -2): unchanged.
+    let r = rate(&law, &y, &[-2.0], &theta);
+    assert_eq!(r, vec![-2.0, 0.0]);
+    // Inside the ball: unchanged.
+    let r = rate(&law, &y, &[2.0], &[0.1, 0.1]);
+    assert_eq!(r, vec![2.0, 0.0]);
+}
+
+#[test]
+fn projection_maps_radially_and_composes() {
+    let inner = Projection::new(Gradient::new(LearningRate::Scalar(1.0)).unwrap(), 2.0).unwrap();
+    let law = Projection::new(inner, 1.0).unwrap();
+    let mut theta = Mat::from_fn(3, 2, |i, j| (i + 2 * j) as f64 + 1.0);
+    let dir: Vec<f64> = (0..6).map(|k| theta[(k % 3, k / 3)]).collect();
+    law.project(theta.as_mut());
+    let nrm = frobenius_norm(theta.as_ref());
+    assert!(nrm <= 1.0 && nrm > 1.0 - 1e-12);
+    // Radial: same direction.
+    let d0 = norm2(&dir);
+    for k in 0..6 {
+        assert!((theta[(k % 3, k / 3)] - dir[k] / d0).abs() < 1e-12);
+    }
+    assert_eq!(law.bound(), 1.0);
+    assert_eq!(law.inner().bound(), 2.0);
+}
+
+#[test]
+fn accessors_and_dims() {
+    let eta = LearningRate::Diagonal(vec![0.1, 0.2, 0.3]);
+    let g = Gradient::new(eta.clone()).unwrap();
+    assert_eq!(g.eta(), &eta);
+    let e = EModification::new(LearningRate::Scalar(0.109), 0.01).unwrap();
+    assert_eq!((e.eta(), e.delta()), (&LearningRate::Scalar(0.109), 0.01));
+    let s = SigmaModification::new(LearningRate::Scalar(2.0), 0.5).unwrap();
+    assert_eq!((s.eta(), s.sigma()), (&LearningRate::Scalar(2.0), 0.5));
+    let dz = DeadZone::new(AnyLaw::from(s.clone()), 0.25).unwrap();
+    assert_eq!(dz.d0(), 0.25);
+    assert_eq!(dz.inner(), &AnyLaw::from(s));
+    assert!(g.check_dims(3).is_ok());
+    assert!(g.check_dims(4).is_err());
+    // Dimension checks pass through the wrappers and AnyLaw.
+    let any = AnyLaw::from(
+        DeadZone::new(
+            AnyLaw::from(Projection::new(AnyLaw::from(g), 1.0).unwrap()),
+            0.1,
+        )
+        .unwrap(),
+    );
+    assert!(any.check_dims(3).is_ok());
+    assert!(any.check_dims(2).is_err());
+    assert!(AnyLaw::from(e).check_dims(1000).is_ok());
+}
+
+#[test]
+fn any_law_projection_and_dead_zone_dispatch() {
+    let base = Gradient::new(LearningRate::Scalar(3.0)).unwrap();
+    let proj = Projection::new(AnyLaw::from(base.clone()), 0.5).unwrap();
+    let any = AnyLaw::from(DeadZone::new(AnyLaw::from(proj.clone()), 0.1).unwrap());
+    let y = [0.3, 0.7];
+    let e = [1.0];
+    let theta = [0.3, 0.4]; // on the ball of radius 0.5
+    assert_eq!(rate(&any, &y, &e, &theta), rate(&proj, &y, &e, &theta));
+    let mut a = vec![3.0, 4.0];
+    let mut b = a.clone();
+    any.project(MatMut::from_column_major_slice_mut(&mut a, 2, 1));
+    proj.project(MatMut::from_column_major_slice_mut(&mut b, 2, 1));
+    assert_eq!(a, b);
+    assert!(norm2(&a) <= 0.5);
+    // Inside the dead zone: zero rate.
+    let r = rate(&any, &y, &[0.05], &theta);
+    assert!(r.iter().all(|v| *v == 0.0));
+}

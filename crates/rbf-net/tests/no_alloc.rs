@@ -1,0 +1,184 @@
+//! Law checked: the hot paths never allocate: basis evaluation (every path of
+//! `SeparableGaussian::eval`: cached rows, lane recurrence, scalar recurrence,
+//! direct formula; `JointGaussian`, `AnyBasis`), `network_output`,
+//! `frobenius_norm`, every learning law's `weight_rate` and `project`
+//! (including `AnyLaw` nesting) and `RbfNet::{output, forward}`. A counting
+//! global allocator counts allocations made by this thread while enabled; a
+//! deliberate allocation shows that the counter can fail the test.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use faer::{MatMut, MatRef};
+use rbf_net::{
+    AnyBasis, AnyLaw, Basis, DeadZone, EModification, Gradient, JointGaussian, LearningLaw,
+    LearningRate, Projection, RbfNet, SeparableGaussian, SigmaModification, frobenius_norm,
+    network_output,
+};
+
+struct Counting;
+
+static COUNT: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    static ON: Cell<bool> = const { Cell::new(false) };
+}
+
+fn note() {
+    if ON.with(Cell::get) {
+        COUNT.fetch_add(1, Ordering::SeqCst);
+    }
+}
+
+// SAFETY: forwards to the system allocator unchanged; only counts.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        note();
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        note();
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        note();
+        // SAFETY: same contract as the caller's.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Allocations made by `f` on this thread.
+fn allocations(f: impl FnOnce()) -> usize {
+    let before = COUNT.load(Ordering::SeqCst);
+    ON.with(|on| on.set(true));
+    f();
+    ON.with(|on| on.set(false));
+    COUNT.load(Ordering::SeqCst) - before
+}
+
+#[test]
+fn the_counter_can_fail() {
+    let n = allocations(|| {
+        let v: Vec<f64> = std::hint::black_box(vec![1.0; 16]);
+        drop(v);
+    });
+    assert!(n > 0);
+}
+
+#[test]
+fn basis_evaluation_does_not_allocate() {
+    let nn1 = SeparableGaussian::paper(8);
+    let nn2 = AnyBasis::from(SeparableGaussian::paper(4));
+    let libm = SeparableGaussian::uniform_grid(3, -5.0, 5.0, 11, 0.5).unwrap(); // exp kernels
+    let long = SeparableGaussian::uniform_grid(2, -10.0, 10.0, 40, 1.0).unwrap(); // scalar path
+    let uneven = SeparableGaussian::new(vec![vec![0.0, 0.3, 2.0]], vec![vec![1.0; 3]]).unwrap();
+    let joint = AnyBasis::from(JointGaussian::grid(3, -1.0, 1.0, 5, 0.7).unwrap());
+    let mut y88 = vec![0.0; 88];
+    let mut y44 = vec![0.0; 44];
+    let mut y33 = vec![0.0; 33];
+    let mut y80 = vec![0.0; 80];
+    let mut y3 = vec![0.0; 3];
+    let mut yj = vec![0.0; 125];
+    let inputs = [
+        [0.28, 0.78, -0.03, 0.06, 0.1, -0.35, 1.0, -1.0],
+        [0.0, 1.0, -1.0, 0.0, 1.0, -1.0, 0.0, 1.0],
+        [7.0, -9.0, 1e300, f64::NAN, f64::INFINITY, -5.5, 5.5, 0.5],
+    ];
+    let n = allocations(|| {
+        for x in &inputs {
+            nn1.eval(x, &mut y88);
+            nn1.eval_direct(x, &mut y88);
+            nn2.eval(&x[..4], &mut y44);
+            libm.eval(&x[..3], &mut y33);
+            long.eval(&x[..2], &mut y80);
+            uneven.eval(&x[..1], &mut y3);
+            joint.eval(&x[..3], &mut yj);
+        }
+    });
+    assert_eq!(n, 0);
+}
+
+#[test]
+fn output_rates_and_projection_do_not_allocate() {
+    let basis = SeparableGaussian::paper(8);
+    let mut y = vec![0.0; 88];
+    basis.eval(&[0.28, 0.78, -0.03, 0.06, 0.1, -0.35, 1.0, -1.0], &mut y);
+    let eta = LearningRate::Scalar(0.109);
+    let diag = LearningRate::Diagonal(vec![0.1; 88]);
+    let laws: Vec<AnyLaw> = vec![
+        Gradient::new(eta.clone()).unwrap().into(),
+        EModification::new(diag.clone(), 0.01).unwrap().into(),
+        SigmaModification::new(eta.clone(), 0.1).unwrap().into(),
+        Projection::new(AnyLaw::from(Gradient::new(eta.clone()).unwrap()), 1e-3)
+            .unwrap()
+            .into(),
+        DeadZone::new(
+            AnyLaw::from(
+                Projection::new(AnyLaw::from(EModification::new(eta, 0.01).unwrap()), 1e-3)
+                    .unwrap(),
+            ),
+            1e-3,
+        )
+        .unwrap()
+        .into(),
+    ];
+    let static_law = Projection::new(EModification::new(diag, 0.01).unwrap(), 0.5).unwrap();
+    let mut theta: Vec<f64> = (0..176).map(|i| (i as f64 * 0.37).sin()).collect();
+    let mut rate = vec![0.0; 176];
+    let mut theta_rm = theta.clone();
+    let mut rate_rm = vec![0.0; 176];
+    let mut out = [0.0; 2];
+    let mut net = RbfNet::new(SeparableGaussian::paper(8), 2).unwrap();
+    let x = [0.28, 0.78, -0.03, 0.06, 0.1, -0.35, 1.0, -1.0];
+    let mut y2 = vec![0.0; 88];
+    let n = allocations(|| {
+        for e_f in [[0.013, -0.021], [1e-4, 0.0], [3.0, 4.0]] {
+            network_output(MatRef::from_column_major_slice(&theta, 88, 2), &y, &mut out);
+            let _ = frobenius_norm(MatRef::from_column_major_slice(&theta, 88, 2));
+            for law in &laws {
+                law.weight_rate(
+                    &y,
+                    &e_f,
+                    MatRef::from_column_major_slice(&theta, 88, 2),
+                    MatMut::from_column_major_slice_mut(&mut rate, 88, 2),
+                );
+                // Strided views take the element-access fallback.
+                law.weight_rate(
+                    &y,
+                    &e_f,
+                    MatRef::from_row_major_slice(&theta_rm, 88, 2),
+                    MatMut::from_row_major_slice_mut(&mut rate_rm, 88, 2),
+                );
+                for (t, r) in theta.iter_mut().zip(&rate) {
+                    *t += 1e-4 * r;
+                }
+                law.project(MatMut::from_column_major_slice_mut(&mut theta, 88, 2));
+                law.project(MatMut::from_row_major_slice_mut(&mut theta_rm, 88, 2));
+            }
+            static_law.weight_rate(
+                &y,
+                &e_f,
+                MatRef::from_column_major_slice(&theta, 88, 2),
+                MatMut::from_column_major_slice_mut(&mut rate, 88, 2),
+            );
+            static_law.project(MatMut::from_column_major_slice_mut(&mut theta, 88, 2));
+            net.forward(&x, &mut y2, &mut out);
+            net.output(&y2, &mut out);
+            net.weights_mut()[(0, 0)] += 1.0;
+            let _ = net.frobenius_norm();
+        }
+    });
+    assert_eq!(n, 0);
+    // The projection was active (the weights were scaled onto the ball).
+    assert!(frobenius_norm(MatRef::from_column_major_slice(&theta, 88, 2)) <= 0.5);
+}
