@@ -378,10 +378,7 @@ impl<R: RobotDynamics> OdeSystem for PlantOde<'_, R> {
         let n = self.dof;
         let (q, qd) = x.split_at(n);
         let (dq, dqd) = dxdt.split_at_mut(n);
-        // An element loop: `copy_from_slice` of 3 values calls memmove.
-        for (a, &b) in dq.iter_mut().zip(qd) {
-            *a = b;
-        }
+        copy_small(dq, qd);
         let ws = &mut self.ws;
         if self.bare {
             self.robot
@@ -448,6 +445,27 @@ impl NoiseSource {
         for ((o, &x), &s) in qd_out.iter_mut().zip(qd).zip(&self.qd_std) {
             *o = x + s * self.rng.normal();
         }
+    }
+}
+
+/// `dst.copy_from_slice(src)` without a `memcpy` call for the usual robot
+/// sizes (a call costs more than copying 2 or 3 numbers; LLVM turns plain
+/// element loops into one too).
+#[inline(always)]
+fn copy_small(dst: &mut [f64], src: &[f64]) {
+    match (dst.len(), src.len()) {
+        (3, 3) => {
+            let (d, s) = (&mut dst[..3], &src[..3]);
+            d[0] = s[0];
+            d[1] = s[1];
+            d[2] = s[2];
+        }
+        (2, 2) => {
+            let (d, s) = (&mut dst[..2], &src[..2]);
+            d[0] = s[0];
+            d[1] = s[1];
+        }
+        _ => dst.copy_from_slice(src),
     }
 }
 
