@@ -192,6 +192,29 @@ fn exp_pair_f2<const N: usize>(t: F2) -> (F2, F2) {
     (ev.add(od), ev.sub(od))
 }
 
+/// Call `$s.$f::<n>$args` for a run-time `n` in `2..=16`.
+macro_rules! dispatch_block {
+    ($n:expr, $s:expr, $f:ident, $args:tt) => {
+        match $n {
+            2 => $s.$f::<2> $args,
+            3 => $s.$f::<3> $args,
+            4 => $s.$f::<4> $args,
+            5 => $s.$f::<5> $args,
+            6 => $s.$f::<6> $args,
+            7 => $s.$f::<7> $args,
+            8 => $s.$f::<8> $args,
+            9 => $s.$f::<9> $args,
+            10 => $s.$f::<10> $args,
+            11 => $s.$f::<11> $args,
+            12 => $s.$f::<12> $args,
+            13 => $s.$f::<13> $args,
+            14 => $s.$f::<14> $args,
+            15 => $s.$f::<15> $args,
+            _ => $s.$f::<16> $args,
+        }
+    };
+}
+
 macro_rules! dispatch_degree {
     ($d:expr, $f:ident, $args:tt) => {
         match $d {
@@ -612,6 +635,35 @@ impl InputBlock {
         }
     }
 
+    /// One row of [`SeparableGaussian::eval_all_lane`]: the cached row if
+    /// `cached`, the lane recurrence if `inside` (false for NaN), else the
+    /// direct formula.
+    #[inline(always)]
+    fn lane_out<const N: usize>(
+        &self,
+        x: f64,
+        cached: bool,
+        inside: bool,
+        bits: u64,
+        e: [f64; 3],
+        row: &mut [f64],
+    ) {
+        if cached {
+            let start = if x == 0.0 {
+                N
+            } else if x == 1.0 {
+                2 * N
+            } else {
+                0
+            };
+            Self::copy_row::<N>(&self.cached[start..], row);
+        } else if inside {
+            self.lane_row::<N>(index_bits(bits), e, row);
+        } else {
+            self.eval_direct(x, row, 0..N);
+        }
+    }
+
     /// The cached row for `x` (which must be `-1`, `0` or `1`) into this
     /// input's part of the full `Y`; lane inputs only (`2 <= n <= 16`).
     #[inline(always)]
@@ -773,6 +825,9 @@ pub struct SeparableGaussian {
     /// Taylor degrees `[E1, E2]` of the lane path: the largest degree any lane
     /// input needs (a higher degree only lowers the truncation error).
     lane_degree: [u8; 2],
+    /// `Some(n)` when every input is a lane input with the same `n`: the
+    /// evaluation then runs a version specialized for that `n`.
+    all_lane_n: Option<usize>,
     n_basis: usize,
 }
 
@@ -848,12 +903,18 @@ impl SeparableGaussian {
                 .max()
                 .unwrap_or(0),
         ];
+        let n0 = inputs[0].means.len();
+        let all_lane_n = inputs
+            .iter()
+            .all(|b| b.lane && b.means.len() == n0)
+            .then_some(n0);
         Ok(SeparableGaussian {
             means,
             widths,
             inputs,
             pairs,
             lane_degree,
+            all_lane_n,
             n_basis: offset,
         })
     }
@@ -924,6 +985,64 @@ impl SeparableGaussian {
         self.inputs.get(i).is_some_and(|b| b.uniform.is_some())
     }
 
+    /// [`Basis::eval`] when every input is a lane input with `N` Gaussians
+    /// (the paper's bases): same arithmetic as the general path, with the row
+    /// length known at compile time.
+    #[inline(always)]
+    fn eval_all_lane<const N: usize>(&self, x: &[f64], out: &mut [f64]) {
+        let [d1, d2] = self.lane_degree;
+        let n_in = self.inputs.len();
+        let x = &x[..n_in];
+        let mut rest = &mut out[..N * n_in];
+        let mut blocks = self.inputs.chunks(2);
+        let mut xs = x.chunks(2);
+        for pp in &self.pairs {
+            let (Some(bp), Some(xp)) = (blocks.next(), xs.next()) else {
+                return;
+            };
+            let x0 = xp[0];
+            let x1 = xp.get(1).copied().unwrap_or(0.0);
+            let c0 = is_cached_value(x0);
+            let c1 = xp.len() < 2 || is_cached_value(x1);
+            let mut r = F2::splat(0.0);
+            let mut rounded = F2::splat(0.0);
+            let mut e = [F2::splat(0.0); 3];
+            if !(c0 && c1) {
+                let xs = F2::new(x0, x1);
+                r = xs.sub(pp.c0).mul(pp.inv_dc);
+                let magic = F2::splat(ROUND_MAGIC);
+                rounded = r.max(F2::splat(0.0)).min(pp.nm1).add(magic);
+                let u = xs.sub(pp.c0.add(rounded.sub(magic).mul(pp.dc)));
+                let t1 = pp.neg_a.mul(u).mul(u);
+                let t2 = pp.b.mul(u);
+                let (e2, e2_inv) = exp_pair_f2_dyn(d2, t2);
+                e = [exp_f2(d1, t1), e2, e2_inv];
+            }
+            let (row, tail) = core::mem::take(&mut rest).split_at_mut(N);
+            rest = tail;
+            bp[0].lane_out::<N>(
+                x0,
+                c0,
+                r.lo() >= -0.5 && r.lo() <= pp.r_max[0],
+                rounded.lo_bits(),
+                [e[0].lo(), e[1].lo(), e[2].lo()],
+                row,
+            );
+            if let Some(b1) = bp.get(1) {
+                let (row, tail) = core::mem::take(&mut rest).split_at_mut(N);
+                rest = tail;
+                b1.lane_out::<N>(
+                    x1,
+                    c1,
+                    r.hi() >= -0.5 && r.hi() <= pp.r_max[1],
+                    rounded.hi_bits(),
+                    [e[0].hi(), e[1].hi(), e[2].hi()],
+                    row,
+                );
+            }
+        }
+    }
+
     /// `Y(x)` by the direct formula only (module docs): the reference the fast
     /// [`Basis::eval`] is tested against. Does not allocate.
     pub fn eval_direct(&self, x: &[f64], out: &mut [f64]) {
@@ -952,6 +1071,13 @@ impl Basis for SeparableGaussian {
     fn eval(&self, x: &[f64], out: &mut [f64]) {
         debug_assert_eq!(x.len(), self.inputs.len());
         debug_assert_eq!(out.len(), self.n_basis);
+        match self.all_lane_n {
+            Some(11) => return self.eval_all_lane::<11>(x, out),
+            Some(n) if n <= BLOCK_MAX => {
+                return dispatch_block!(n, self, eval_all_lane, (x, out));
+            }
+            _ => {}
+        }
         let [d1, d2] = self.lane_degree;
         let n_in = self.inputs.len();
         let mut i = 0;
