@@ -6,8 +6,11 @@
 //! used on the left side). `d/dt` is taken along the motion
 //! `q(t) = q + qd t + qdd t^2/2`, `qd(t) = qd + qdd t`.
 //!
-//! Tolerance `1e-6 (1 + |tau|_inf)`: the time step 1e-4 gives O(1e-8)
-//! truncation on these bounded states, the momentum step 1e-3 is exact up
+//! Tolerance `1e-6 (1 + |tau|_inf)`: the time derivative is a central
+//! difference with steps 1e-3 and 5e-4, Richardson-extrapolated, so its
+//! truncation is O(1e-12) times the fifth time derivative of the momentum on
+//! these bounded states (a plain O(h^2) difference with h = 1e-4 failed on
+//! heavy, fast two-link arms: its error grows with qd^3 and the inertia); the momentum step 1e-3 is exact up
 //! to rounding (T is quadratic in qd) and the position step 1e-5 gives
 //! O(1e-10) truncation and O(1e-11) rounding; the budget leaves two orders of
 //! margin yet catches any wrong term (the smallest coefficient in the tested
@@ -31,7 +34,7 @@ fn momentum<R: RobotDynamics>(robot: &R, q: &[f64], qd: &[f64], i: usize) -> f64
 /// The Euler-Lagrange generalized force from T and V alone.
 fn tau_euler_lagrange<R: RobotDynamics>(robot: &R, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
     let n = robot.dof();
-    let ht = 1e-4;
+    let ht = 1e-3;
     let at = |t: f64| -> (Vec<f64>, Vec<f64>) {
         let qt = (0..n)
             .map(|k| q[k] + qd[k] * t + 0.5 * qdd[k] * t * t)
@@ -39,12 +42,18 @@ fn tau_euler_lagrange<R: RobotDynamics>(robot: &R, q: &[f64], qd: &[f64], qdd: &
         let qdt = (0..n).map(|k| qd[k] + qdd[k] * t).collect();
         (qt, qdt)
     };
-    let (qp, qdp) = at(ht);
-    let (qm, qdm) = at(-ht);
+    // Central difference of the momentum over +-h, Richardson-extrapolated
+    // from h and h/2 so the truncation is O(h^4) (the momentum's third time
+    // derivative grows with qd^3 and the inertia, too large for O(h^2)).
+    let central = |h: f64, i: usize| -> f64 {
+        let (qp, qdp) = at(h);
+        let (qm, qdm) = at(-h);
+        (momentum(robot, &qp, &qdp, i) - momentum(robot, &qm, &qdm, i)) / (2.0 * h)
+    };
     let hq = 1e-5;
     (0..n)
         .map(|i| {
-            let ddt = (momentum(robot, &qp, &qdp, i) - momentum(robot, &qm, &qdm, i)) / (2.0 * ht);
+            let ddt = (4.0 * central(0.5 * ht, i) - central(ht, i)) / 3.0;
             let (mut a, mut b) = (q.to_vec(), q.to_vec());
             a[i] += hq;
             b[i] -= hq;
