@@ -166,7 +166,7 @@ fn explicit_file_equals_the_shortcut() {
 #[test]
 fn integers_are_accepted_where_numbers_go() {
     let text = "[controller.all]\njoints = [0, 1, 2]\nk = 100\nlambda = [10, 10, 10]\n[sim]\nduration = 1\n";
-    let s = Scenario::from_toml_str(&text).unwrap();
+    let s = Scenario::from_toml_str(text).unwrap();
     let built = s.build().unwrap();
     assert_eq!(built.loop_cfg.n_samples, 10_000);
     assert_eq!(built.part_names, vec!["all".to_string()]);
