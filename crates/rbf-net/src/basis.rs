@@ -321,6 +321,37 @@ const BLOCK_MAX: usize = 16;
 /// Safety factor on the bounds of `|u|` (rounding of the nearest-mean index).
 const ARG_MARGIN: f64 = 1.0 + 1e-6;
 
+/// `(s, e)` with `s = fl(a + b)` and `s + e = a + b` exactly (Knuth's TwoSum).
+fn two_sum(a: f64, b: f64) -> (f64, f64) {
+    let s = a + b;
+    let bb = s - a;
+    (s, (a - (s - bb)) + (b - bb))
+}
+
+/// `(p, e)` with `p = fl(a b)` and `p + e = a b` exactly (Dekker's product
+/// with Veltkamp splitting; no fused multiply-add needed). Valid far from
+/// overflow, which holds for grid means and spacings.
+fn two_prod(a: f64, b: f64) -> (f64, f64) {
+    let split = |x: f64| {
+        let t = 134_217_729.0 * x; // 2^27 + 1
+        let hi = t - (t - x);
+        (hi, x - hi)
+    };
+    let p = a * b;
+    let (ah, al) = split(a);
+    let (bh, bl) = split(b);
+    (p, ((ah * bh - p) + ah * bl + al * bh) + al * bl)
+}
+
+/// `centre + k dc - c`, accurate to a few ulp of the result (exact terms,
+/// double-double accumulation).
+fn exact_residual(centre: f64, k: f64, dc: f64, c: f64) -> f64 {
+    let (p, pe) = two_prod(k, dc);
+    let (s1, e1) = two_sum(centre, p);
+    let (s2, e2) = two_sum(s1, -c);
+    s2 + (e1 + e2 + pe)
+}
+
 /// Precomputed data of the recurrence for one evenly spaced input.
 #[derive(Debug, Clone)]
 struct UniformGrid {
@@ -384,16 +415,32 @@ impl UniformGrid {
         if k_rec == 0 {
             return None;
         }
-        // The recurrence places Gaussian m+k at c_0 + (m+k) dc (lane path) or
-        // at c_m + k dc (scalar path) instead of c_{m+k}; the difference is at
-        // most 2 * max_j |c_j - (c_0 + j dc)| and perturbs the exponent by at
-        // most 2 a |x - c| times that, with |x - c| <= (k_rec + 1/2) dc.
-        let dev = means
-            .iter()
-            .enumerate()
-            .map(|(j, &c)| (c - (means[0] + j as f64 * dc)).abs())
-            .fold(0.0, f64::max);
-        if 4.0 * a * (k_rec as f64 + 0.5) * dc * dev > MEAN_DEVIATION_TOL {
+        // The recurrence centres Gaussian m+k at C_m + k dc, with C_m = c_m
+        // (scalar path) or fl(c_0 + fl(m dc)) (lane path), instead of c_{m+k}.
+        // The mismatch Delta = C_m + k dc - c_{m+k}, computed exactly below,
+        // perturbs the exponent by about 2 a |x - c| |Delta| with
+        // |x - c| <= (k_rec + 1/2) dc. (Sub-ulp mismatches matter for narrow
+        // Gaussians: a |x - c| can be ~100.)
+        let mut dev = 0.0f64;
+        for m in 0..n {
+            let lane_centre = means[0] + m as f64 * dc;
+            for k in 0..=k_rec {
+                for (centre, j) in [(means[m], m + k), (lane_centre, m + k)]
+                    .into_iter()
+                    .chain([
+                        (means[m], m.wrapping_sub(k)),
+                        (lane_centre, m.wrapping_sub(k)),
+                    ])
+                {
+                    let Some(&c) = means.get(j) else {
+                        continue;
+                    };
+                    let shift = if j >= m { k as f64 } else { -(k as f64) };
+                    dev = dev.max(exact_residual(centre, shift, dc, c).abs());
+                }
+            }
+        }
+        if 2.0 * a * (k_rec as f64 + 0.5) * dc * dev > MEAN_DEVIATION_TOL {
             return None;
         }
         let g: Vec<f64> = (0..=k_rec)
@@ -789,7 +836,9 @@ impl PairParams {
 ///    of `sgn(qd)`), the row computed at construction by the direct formula is
 ///    copied (bit-identical to the direct formula).
 /// 2. **Recurrence** (evenly spaced means, one width `s` per input, detected
-///    at construction: every gap equals `dc` within `1e-12` relative).
+///    at construction: every gap equals `dc` within `1e-12` relative, and the
+///    means' exact deviation from the progression the recurrence assumes
+///    moves no exponent by more than `1e-14`).
 ///    With `m` the mean nearest `x_i` and `u = x_i - c_m` (`|u| <= dc/2` inside
 ///    the grid), `y_{m+k} = E1 E2^k g_k` where `E1 = exp(-u^2/(2s^2))`,
 ///    `E2 = exp(u dc/s^2)` and `g_k = exp(-k^2 dc^2/(2s^2))` is precomputed.
@@ -798,12 +847,17 @@ impl PairParams {
 ///    polynomial whose degree is chosen at construction replaces `exp`
 ///    (truncation below `2^-55`, see the proof at `ExpKernel::for_max_arg`),
 ///    and `E2^-1` comes with `E2` from the even/odd split of the same
-///    polynomial. Then the two inputs of a pair are computed side by side in
-///    SSE2 lanes (kernels), and each row two Gaussians at a time
-///    (`[E1 E2^2p, E1 E2^(2p+1)] * E2^2` per step). For larger arguments
-///    `exp` is called twice per input instead of `n` times (scalar path).
-///    Gaussians with `k^2 dc^2 / (2 s^2) > 64` (values below about `e^-64`) or
-///    `|k| > 64` use the direct formula.
+///    polynomial.
+///    * **Lane path** (Taylor kernels, `n <= 16`, every Gaussian within
+///      reach of the recurrence): the nearest means and kernels of the two
+///      inputs of a pair are computed side by side in SSE2 lanes, and each row
+///      as `y_j = (E1 E2^-m) g_|j-m| E2^j`, two Gaussians per vector operation,
+///      in straight-line code for the row length (`E2^-m` by binary powering,
+///      `E2^j` by a chain of `E2^2` steps, `g_|j-m|` from a table per `m`).
+///    * **Scalar path** otherwise: `exp` (or the polynomial) twice per input,
+///      then the chains `E1 E2^k g_k` and `E1 E2^-k g_k` from `m`; Gaussians
+///      with `k^2 dc^2 / (2 s^2) > 64` (values below about `e^-64`) or
+///      `|k| > 64` use the direct formula.
 /// 3. **Direct formula** otherwise (`x_i` outside the grid's cells, uneven
 ///    means, different widths, non-finite `x_i`: NaN propagates, infinities give 0).
 ///
@@ -811,10 +865,12 @@ impl PairParams {
 ///
 /// Worst-case sum, with `u = 2^-53`: the direct formula's own rounding
 /// of its exponent `T <= 64 (1 + 1/(2k))^2 <= 144` (about `2 T u`, `<= 3.2e-14`),
-/// the same for `g_k` (`<= 1.4e-14`), the power chain (`k (1.3 + 1) u` plus
-/// `E1`, `<= 1.7e-14` for `k <= 64`), and the means' deviation from an exact
-/// progression (gated at `1e-14`): below `7.5e-14`, inside the `1e-13` the
-/// property tests check.
+/// the same for `g_k` (`<= 1.4e-14`); the power chains (scalar path:
+/// `k (1.3 + 1) u` plus `E1`, `<= 1.7e-14` for `k <= 64`; lane path:
+/// `(j + m) 1.3 u` plus about 12 roundings, `<= 6e-15` for `n <= 16`); and the
+/// means' deviation from the assumed progression (gated at `1e-14`): below
+/// `7.5e-14`, inside the `1e-13` the property tests check (observed: `4.4e-15`
+/// on the paper basis, `3.6e-14` over random grids).
 #[derive(Debug, Clone)]
 pub struct SeparableGaussian {
     means: Vec<Vec<f64>>,

@@ -455,9 +455,14 @@ impl<L: LearningLaw> LearningLaw for Projection<L> {
             let shrink = 1.0 - 4.0 * f64::EPSILON;
             for _ in 0..64 {
                 if frobenius_norm(weights.as_ref()) <= self.bound {
-                    break;
+                    return;
                 }
                 scale(shrink, weights.as_mut());
+            }
+            // Not reached for finite weights; a last, larger margin.
+            let nrm = frobenius_norm(weights.as_ref());
+            if nrm > self.bound {
+                scale(self.bound / nrm * (1.0 - 1e-12), weights.as_mut());
             }
         }
     }

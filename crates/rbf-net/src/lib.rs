@@ -14,10 +14,11 @@
 //! **Speed:** [`SeparableGaussian`] (the paper's basis, 132 Gaussians per
 //! control sample) detects evenly spaced means at construction and evaluates
 //! each input by a recurrence around the nearest mean with short Taylor
-//! polynomials instead of one `exp` per Gaussian, staying within `1e-13`
-//! relative of the direct formula; inputs equal to `-1`, `0` or `1` (`sgn(qd)`)
-//! copy rows cached at construction. Evaluation, network output and weight
-//! rates never allocate.
+//! polynomials instead of one `exp` per Gaussian (two inputs at a time in
+//! SSE2 lanes, the x86_64 baseline; the only `unsafe` code is that SIMD
+//! wrapper), staying within `1e-13` relative of the direct formula; inputs
+//! equal to `-1`, `0` or `1` (`sgn(qd)`) copy rows cached at construction.
+//! Evaluation, network output and weight rates never allocate.
 //!
 //! Parameters are validated at construction ([`RbfError`] names the offending
 //! field and value); evaluation is infallible.

@@ -88,6 +88,21 @@ proptest! {
     }
 
     #[test]
+    fn fast_equals_direct_for_narrow_gaussians(
+        lo in -10.0f64..5.0,
+        span in 1.0f64..10.0,
+        n in 2usize..17,
+        s in 0.03f64..0.3,
+        ts in proptest::collection::vec(-0.05f64..1.05, 2),
+    ) {
+        // Narrow Gaussians: a |x - c| reaches ~100, so even sub-ulp
+        // deviations of the means from an exact progression matter.
+        let b = SeparableGaussian::uniform_grid(2, lo, lo + span, n, s).unwrap();
+        let x: Vec<f64> = ts.iter().map(|t| lo + t * span).collect();
+        check_against_reference(&b, &x)?;
+    }
+
+    #[test]
     fn paper_basis_fast_equals_direct(xs in proptest::collection::vec(-7.0f64..7.0, 8)) {
         let b = SeparableGaussian::paper(8);
         check_against_reference(&b, &xs)?;
