@@ -3,12 +3,12 @@
 //! direct formula; `JointGaussian`, `AnyBasis`), `network_output`,
 //! `frobenius_norm`, every learning law's `weight_rate` and `project`
 //! (including `AnyLaw` nesting) and `RbfNet::{output, forward}`. A counting
-//! global allocator counts allocations made by this thread while enabled; a
-//! deliberate allocation shows that the counter can fail the test.
+//! global allocator counts, per thread (so tests running in parallel do not
+//! see each other), the allocations made while enabled; a deliberate
+//! allocation shows that the counter can fail the test.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use faer::{MatMut, MatRef};
 use rbf_net::{
@@ -19,15 +19,14 @@ use rbf_net::{
 
 struct Counting;
 
-static COUNT: AtomicUsize = AtomicUsize::new(0);
-
 thread_local! {
     static ON: Cell<bool> = const { Cell::new(false) };
+    static COUNT: Cell<usize> = const { Cell::new(0) };
 }
 
 fn note() {
     if ON.with(Cell::get) {
-        COUNT.fetch_add(1, Ordering::SeqCst);
+        COUNT.with(|c| c.set(c.get() + 1));
     }
 }
 
@@ -59,11 +58,11 @@ static GLOBAL: Counting = Counting;
 
 /// Allocations made by `f` on this thread.
 fn allocations(f: impl FnOnce()) -> usize {
-    let before = COUNT.load(Ordering::SeqCst);
+    let before = COUNT.with(Cell::get);
     ON.with(|on| on.set(true));
     f();
     ON.with(|on| on.set(false));
-    COUNT.load(Ordering::SeqCst) - before
+    COUNT.with(Cell::get) - before
 }
 
 #[test]
