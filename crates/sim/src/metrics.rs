@@ -172,6 +172,11 @@ impl MetricsRecorder {
 }
 
 impl Recorder for MetricsRecorder {
+    /// Metrics use only the final summaries, from the run's outcome.
+    fn wants_summaries(&self, _k: u64, _n_samples: u64) -> bool {
+        false
+    }
+
     #[inline]
     fn record(&mut self, s: &SampleRecord<'_>) -> Result<(), SimError> {
         let in_w = s.k >= self.window_start_k;

@@ -39,6 +39,17 @@ pub trait Recorder {
     /// Take one sample. Called for every sample `k = 0..N-1`, in order.
     /// An I/O failure stops the run with the error.
     fn record(&mut self, s: &SampleRecord<'_>) -> Result<(), crate::SimError>;
+
+    /// Whether the record of sample `k` (of `n_samples`) needs
+    /// [`SampleRecord::summaries`]. Computing them costs a Frobenius norm of
+    /// every network per sample, so a recorder that only logs some samples
+    /// (or uses only the final summaries of the run's outcome) says so, and
+    /// the runner hands it an empty slice for the other samples. Default:
+    /// every sample.
+    fn wants_summaries(&self, k: u64, n_samples: u64) -> bool {
+        let _ = (k, n_samples);
+        true
+    }
 }
 
 /// Discards everything (for benchmarks).
@@ -49,6 +60,9 @@ impl Recorder for NullRecorder {
     fn record(&mut self, _s: &SampleRecord<'_>) -> Result<(), crate::SimError> {
         Ok(())
     }
+    fn wants_summaries(&self, _k: u64, _n_samples: u64) -> bool {
+        false
+    }
 }
 
 impl<A: Recorder, B: Recorder> Recorder for (A, B) {
@@ -56,10 +70,16 @@ impl<A: Recorder, B: Recorder> Recorder for (A, B) {
         self.0.record(s)?;
         self.1.record(s)
     }
+    fn wants_summaries(&self, k: u64, n_samples: u64) -> bool {
+        self.0.wants_summaries(k, n_samples) || self.1.wants_summaries(k, n_samples)
+    }
 }
 
 impl<R: Recorder + ?Sized> Recorder for &mut R {
     fn record(&mut self, s: &SampleRecord<'_>) -> Result<(), crate::SimError> {
         (**self).record(s)
+    }
+    fn wants_summaries(&self, k: u64, n_samples: u64) -> bool {
+        (**self).wants_summaries(k, n_samples)
     }
 }

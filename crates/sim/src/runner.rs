@@ -8,14 +8,17 @@
 //! 2. measure: `q_k, qd_k` plus noise if any;
 //! 3. reference `q_d, qd_d, qdd_d, p_d` at `t_k`;
 //! 4. `controller.evaluate` -> `u_k` and the adaptive-state rate; saturate `u_k`;
-//! 5. check `u_k` and the adaptive summaries (of the state that produced `u_k`);
+//! 5. check `u_k` and, when the recorder wants them for this sample
+//!    ([`Recorder::wants_summaries`]), the adaptive summaries (of the state
+//!    that produced `u_k`); a non-finite weight or gain always shows in `u_k`,
+//!    since every Gaussian is positive;
 //! 6. record the sample (summaries *before* the update);
 //! 7. `state += Ts * rate` (forward Euler), `controller.project_state(state)`;
 //! 8. integrate the plant over `[t_k, t_k + Ts]` with `u_k` held: `substeps`
 //!    steps of `Ts / substeps` of the chosen integrator.
 //!
-//! After `k = N - 1` the plant is at `t_N = N Ts`; its state is checked once
-//! more and the final summaries are of the state after the last update.
+//! After `k = N - 1` the plant is at `t_N = N Ts`; its state and the final
+//! summaries (of the state after the last update) are checked once more.
 //!
 //! **Continuous-time** ([`ContinuousLoop`], [`run_continuous`]): the ODE state
 //! is `[q, qd, adaptive state]` and the controller is evaluated inside the
@@ -385,9 +388,13 @@ where
         let k = self.k;
         let t = k as f64 * self.cfg.ts;
         if k == self.cfg.n_samples {
-            // Final state at t_N.
-            if let Some(r) =
-                check_vec("q", &self.x[..n], limit).or_else(|| check_vec("qd", &self.x[n..], limit))
+            // Final state at t_N, and the final adaptive state (samples whose
+            // recorder wanted no summaries had it checked only through u_k).
+            self.controller
+                .summarize(&self.state, &mut self.buf.summaries);
+            if let Some(r) = check_vec("q", &self.x[..n], limit)
+                .or_else(|| check_vec("qd", &self.x[n..], limit))
+                .or_else(|| check_summaries(&self.buf.summaries, limit))
             {
                 return Ok(self.diverge(t, r));
             }
@@ -431,12 +438,13 @@ where
         );
         plant.saturate(u);
         // 5. torque and adaptive state.
-        let summaries: &[AdaptiveSummary] = if self.record_summaries {
-            self.controller.summarize(&self.state, &mut b.summaries);
-            &b.summaries
-        } else {
-            &[]
-        };
+        let summaries: &[AdaptiveSummary] =
+            if self.record_summaries && recorder.wants_summaries(k, self.cfg.n_samples) {
+                self.controller.summarize(&self.state, &mut b.summaries);
+                &b.summaries
+            } else {
+                &[]
+            };
         if let Some(r) = check_vec("u", u, limit).or_else(|| check_summaries(summaries, limit)) {
             return Ok(self.diverge(t, r));
         }
@@ -712,6 +720,12 @@ where
             return Ok(self.diverge(t, r));
         }
         if k == self.cfg.n_samples {
+            self.ode
+                .controller
+                .summarize(&self.x[2 * n..], &mut self.ode.buf.summaries);
+            if let Some(r) = check_summaries(&self.ode.buf.summaries, limit) {
+                return Ok(self.diverge(t, r));
+            }
             self.status = Some(RunStatus::Completed);
             return Ok(StepResult::Finished);
         }
@@ -725,13 +739,15 @@ where
             );
         }
         self.ode.control(t, &self.x, &mut self.rate)?;
-        self.ode
-            .controller
-            .summarize(&self.x[2 * n..], &mut self.ode.buf.summaries);
+        let want = recorder.wants_summaries(k, self.cfg.n_samples);
+        if want {
+            self.ode
+                .controller
+                .summarize(&self.x[2 * n..], &mut self.ode.buf.summaries);
+        }
         let b = &self.ode.buf;
-        if let Some(r) =
-            check_vec("u", &b.u, limit).or_else(|| check_summaries(&b.summaries, limit))
-        {
+        let summaries: &[AdaptiveSummary] = if want { &b.summaries } else { &[] };
+        if let Some(r) = check_vec("u", &b.u, limit).or_else(|| check_summaries(summaries, limit)) {
             return Ok(self.diverge(t, r));
         }
         let b = &mut self.ode.buf;
@@ -753,7 +769,7 @@ where
             p: &b.p,
             p_d: &b.p_d,
             u: &b.u,
-            summaries: &b.summaries,
+            summaries: if want { &b.summaries } else { &[] },
         })?;
         self.samples_run += 1;
         let ts = self.cfg.ts;

@@ -708,3 +708,90 @@ fn summaries_can_be_switched_off_without_changing_the_run() {
     assert_eq!(a.summaries, b.summaries);
     assert_eq!(b.summaries[0].eps_hat, a.state[0]);
 }
+
+/// Keeps every sample but asks for the summaries only on every third one.
+#[derive(Default)]
+struct EveryThird(VecRecorder);
+
+impl Recorder for EveryThird {
+    fn record(&mut self, s: &SampleRecord<'_>) -> Result<(), SimError> {
+        self.0.record(s)
+    }
+    fn wants_summaries(&self, k: u64, _n_samples: u64) -> bool {
+        k.is_multiple_of(3)
+    }
+}
+
+#[test]
+fn summaries_are_computed_only_for_samples_whose_recorder_wants_them() {
+    let plant = Plant::ideal(paper_robot()).unwrap();
+    let path = joint_path();
+    let run_with = |continuous: bool| {
+        let mut ctrl = ProbePd::new(3, 10.0, 20.0);
+        let mut all = VecRecorder::default();
+        let mut some = EveryThird::default();
+        let (a, b) = if continuous {
+            let a = run_continuous(
+                &plant,
+                &mut ctrl,
+                &path,
+                None,
+                &Q0,
+                &[0.0; 3],
+                &cfg(1e-3, 20),
+                &mut all,
+            );
+            let mut ctrl = ProbePd::new(3, 10.0, 20.0);
+            let b = run_continuous(
+                &plant,
+                &mut ctrl,
+                &path,
+                None,
+                &Q0,
+                &[0.0; 3],
+                &cfg(1e-3, 20),
+                &mut some,
+            );
+            (a.unwrap(), b.unwrap())
+        } else {
+            let a = run_sampled(
+                &plant,
+                &mut ctrl,
+                &path,
+                None,
+                &Q0,
+                &[0.0; 3],
+                &cfg(1e-3, 20),
+                &mut all,
+            );
+            let mut ctrl = ProbePd::new(3, 10.0, 20.0);
+            let b = run_sampled(
+                &plant,
+                &mut ctrl,
+                &path,
+                None,
+                &Q0,
+                &[0.0; 3],
+                &cfg(1e-3, 20),
+                &mut some,
+            );
+            (a.unwrap(), b.unwrap())
+        };
+        assert_eq!(all.rows.len(), 20);
+        assert_eq!(some.0.rows.len(), 20);
+        for (x, y) in all.rows.iter().zip(&some.0.rows) {
+            if x.k.is_multiple_of(3) {
+                assert_eq!(x.summaries, y.summaries, "k = {}", x.k);
+                assert_eq!(y.summaries.len(), 1);
+            } else {
+                assert!(y.summaries.is_empty(), "k = {}", x.k);
+            }
+            // The run itself does not depend on what the recorder asks for.
+            assert_eq!((&x.q, &x.qd, &x.u), (&y.q, &y.qd, &y.u));
+        }
+        assert_eq!(a.summaries, b.summaries);
+        assert_eq!(a.q, b.q);
+    };
+    run_with(false);
+    run_with(true);
+}

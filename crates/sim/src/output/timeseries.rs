@@ -179,6 +179,10 @@ impl CsvRecorder {
 }
 
 impl Recorder for CsvRecorder {
+    fn wants_summaries(&self, k: u64, n_samples: u64) -> bool {
+        is_logged(k, n_samples, self.log_every)
+    }
+
     fn record(&mut self, s: &SampleRecord<'_>) -> Result<(), SimError> {
         if !is_logged(s.k, s.n_samples, self.log_every) {
             return Ok(());
@@ -276,6 +280,10 @@ impl SeriesRecorder {
 }
 
 impl Recorder for SeriesRecorder {
+    fn wants_summaries(&self, k: u64, n_samples: u64) -> bool {
+        is_logged(k, n_samples, self.log_every)
+    }
+
     fn record(&mut self, s: &SampleRecord<'_>) -> Result<(), SimError> {
         if !is_logged(s.k, s.n_samples, self.log_every) {
             return Ok(());
