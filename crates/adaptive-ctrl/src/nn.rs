@@ -4,7 +4,7 @@
 use std::ops::Range;
 
 use faer::{MatMut, MatRef};
-use rbf_net::{Basis, LearningLaw, frobenius_norm, network_output};
+use rbf_net::{Basis, LearningLaw, frobenius_norm};
 
 use crate::controller::{AdaptiveSummary, Controller, Measurement, Reference};
 use crate::decentralized::JointController;
@@ -322,12 +322,14 @@ impl<B: Basis, L: LearningLaw> Controller for NnAdaptive<B, L> {
             n.spec.input.build(&self.joints, meas, reference, &mut n.x);
             n.spec.basis.eval(&n.x, &mut n.y);
             let w = MatRef::from_column_major_slice(state_w, n.n_basis, m);
-            network_output(w, &n.y, &mut n.r_hat);
+            let w_rate = MatMut::from_column_major_slice_mut(rate_w, n.n_basis, m);
+            // R_hat and Theta_hat' in one pass over Theta_hat (e_f is known).
+            n.spec
+                .law
+                .output_and_rate(&n.y, &self.e_f, w, &mut n.r_hat, w_rate);
             for i in 0..m {
                 torque_out[self.joints[i]] -= n.r_hat[i];
             }
-            let w_rate = MatMut::from_column_major_slice_mut(rate_w, n.n_basis, m);
-            n.spec.law.weight_rate(&n.y, &self.e_f, w, w_rate);
         }
 
         // Sliding part: u -= eps_hat switch(e_f) (eq. 14); eps_hat' by eq. 22.

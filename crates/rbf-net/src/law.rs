@@ -18,7 +18,7 @@
 use faer::{MatMut, MatRef};
 
 use crate::RbfError;
-use crate::net::{dot, dot_cols, frobenius_norm};
+use crate::net::{dot, dot_cols, frobenius_norm, network_output};
 
 /// Learning rate `eta` (paper eq. 21): a positive scalar, or a positive
 /// diagonal with one entry per basis function (`eta in R^{n_psi x n_psi}`).
@@ -94,6 +94,27 @@ impl LearningRate {
 pub trait LearningLaw {
     /// Write `d(Theta_hat)/dt` into `out` (same shape as `weights`).
     fn weight_rate(&self, y: &[f64], e_f: &[f64], weights: MatRef<'_, f64>, out: MatMut<'_, f64>);
+    /// Network output and rate in one call: `out_output = weights^T y`
+    /// (eq. 19, as [`network_output`](crate::network_output)) and
+    /// `out_rate = d(Theta_hat)/dt` (as [`weight_rate`](Self::weight_rate)).
+    ///
+    /// The default calls the two in turn. [`Gradient`], [`EModification`],
+    /// [`SigmaModification`] (and [`AnyLaw`], [`Projection`], [`DeadZone`]
+    /// around them) override it with a fused pass that reads each weight once
+    /// for column-contiguous views; the results are bit-identical to the two
+    /// separate calls (same summation order, same rate formula). Must not
+    /// allocate.
+    fn output_and_rate(
+        &self,
+        y: &[f64],
+        e_f: &[f64],
+        weights: MatRef<'_, f64>,
+        out_output: &mut [f64],
+        out_rate: MatMut<'_, f64>,
+    ) {
+        network_output(weights, y, out_output);
+        self.weight_rate(y, e_f, weights, out_rate);
+    }
     /// After a discrete integration step, map the weights back onto the law's
     /// constraint set (only [`Projection`] has one: the Frobenius ball). The
     /// default does nothing. Must not allocate.
@@ -180,6 +201,141 @@ fn rate_kernel(
             }
         }
     }
+}
+
+/// One column of the fused pass: writes `o_i = rate(i, y_i, t_i)` and returns
+/// `sum_i t_i y_i` with the four accumulators and association of `dot`
+/// (so the output has the bits of [`network_output`]).
+#[inline(always)]
+fn fused_col(y: &[f64], th: &[f64], o: &mut [f64], rate: impl Fn(usize, f64, f64) -> f64) -> f64 {
+    let n = y.len();
+    let (y, th, o) = (&y[..n], &th[..n], &mut o[..n]);
+    let n4 = n / 4 * 4;
+    let mut s = [0.0f64; 4];
+    let mut i = 0;
+    while i < n4 {
+        for (l, sl) in s.iter_mut().enumerate() {
+            let (yi, t) = (y[i + l], th[i + l]);
+            *sl += t * yi;
+            o[i + l] = rate(i + l, yi, t);
+        }
+        i += 4;
+    }
+    let mut tail = 0.0;
+    while i < n {
+        let (yi, t) = (y[i], th[i]);
+        tail += t * yi;
+        o[i] = rate(i, yi, t);
+        i += 1;
+    }
+    ((s[0] + s[1]) + (s[2] + s[3])) + tail
+}
+
+/// The fused pass over column slices (weights and rate column-contiguous,
+/// `ld_w`, `ld_o` the column strides in elements).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn fused_contig(
+    eta: &LearningRate,
+    y: &[f64],
+    e_f: &[f64],
+    c: Option<f64>,
+    w: &[f64],
+    ld_w: usize,
+    o: &mut [f64],
+    ld_o: usize,
+    out_output: &mut [f64],
+) {
+    let n = y.len();
+    for (j, (&ej, r)) in e_f.iter().zip(out_output.iter_mut()).enumerate() {
+        let th = &w[j * ld_w..j * ld_w + n];
+        let oj = &mut o[j * ld_o..j * ld_o + n];
+        *r = match (eta, c) {
+            (LearningRate::Scalar(h), Some(c)) => {
+                fused_col(y, th, oj, |_, yi, t| h * (yi * ej - c * t))
+            }
+            (LearningRate::Scalar(h), None) => fused_col(y, th, oj, |_, yi, _| h * (yi * ej)),
+            (LearningRate::Diagonal(d), Some(c)) => {
+                let d = &d[..n];
+                fused_col(y, th, oj, |i, yi, t| d[i] * (yi * ej - c * t))
+            }
+            (LearningRate::Diagonal(d), None) => {
+                let d = &d[..n];
+                fused_col(y, th, oj, |i, yi, _| d[i] * (yi * ej))
+            }
+        };
+    }
+}
+
+/// `out_output = weights^T y` and the rate of [`rate_kernel`] in one pass
+/// over the weights (column-contiguous views); other views take the two
+/// separate kernels. Bit-identical to `network_output` + `rate_kernel`.
+#[inline]
+fn fused_kernel(
+    eta: &LearningRate,
+    y: &[f64],
+    e_f: &[f64],
+    c: Option<f64>,
+    weights: MatRef<'_, f64>,
+    out_output: &mut [f64],
+    out_rate: MatMut<'_, f64>,
+) {
+    let (n, m) = (y.len(), e_f.len());
+    debug_assert_eq!(out_output.len(), m);
+    debug_assert_eq!((weights.nrows(), weights.ncols()), (n, m));
+    debug_assert_eq!((out_rate.nrows(), out_rate.ncols()), (n, m));
+    let contiguous = weights.row_stride() == 1
+        && out_rate.row_stride() == 1
+        && weights.col_stride() >= n as isize
+        && out_rate.col_stride() >= n as isize
+        && n > 0
+        && m > 0;
+    if !contiguous {
+        network_output(weights, y, out_output);
+        rate_kernel(eta, y, e_f, c, weights, out_rate);
+        return;
+    }
+    let (ld_w, ld_o) = (
+        weights.col_stride() as usize,
+        out_rate.col_stride() as usize,
+    );
+    let (len_w, len_o) = ((m - 1) * ld_w + n, (m - 1) * ld_o + n);
+    // SAFETY: both views have row stride 1 and column stride `ld >= n`, so
+    // their elements `(i, j)` lie at `ptr + i + j ld` inside the
+    // `(m - 1) ld + n` elements starting at the base pointer, all belonging
+    // to the view's allocation; `out_rate` is borrowed mutably (exclusive)
+    // for the lifetime of the slice, `weights` shared, so they do not alias
+    // mutably.
+    let w = unsafe { core::slice::from_raw_parts(weights.as_ptr(), len_w) };
+    let o = unsafe { core::slice::from_raw_parts_mut(out_rate.as_ptr_mut(), len_o) };
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the CPU supports AVX (checked just above).
+            unsafe { fused_contig_avx(eta, y, e_f, c, w, ld_w, o, ld_o, out_output) };
+            return;
+        }
+    }
+    fused_contig(eta, y, e_f, c, w, ld_w, o, ld_o, out_output);
+}
+
+/// [`fused_contig`] compiled with AVX (4 lanes): the same IEEE operations in
+/// the same order (no fused multiply-add), so the same bits as the baseline.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn fused_contig_avx(
+    eta: &LearningRate,
+    y: &[f64],
+    e_f: &[f64],
+    c: Option<f64>,
+    w: &[f64],
+    ld_w: usize,
+    o: &mut [f64],
+    ld_o: usize,
+    out_output: &mut [f64],
+) {
+    fused_contig(eta, y, e_f, c, w, ld_w, o, ld_o, out_output);
 }
 
 /// `<A, B>_F = sum_ij A_ij B_ij` (column-major order).
@@ -283,6 +439,18 @@ impl LearningLaw for Gradient {
         rate_kernel(&self.eta, y, e_f, None, weights, out);
     }
 
+    #[inline]
+    fn output_and_rate(
+        &self,
+        y: &[f64],
+        e_f: &[f64],
+        weights: MatRef<'_, f64>,
+        out_output: &mut [f64],
+        out_rate: MatMut<'_, f64>,
+    ) {
+        fused_kernel(&self.eta, y, e_f, None, weights, out_output, out_rate);
+    }
+
     fn check_dims(&self, n_basis: usize) -> Result<(), RbfError> {
         self.eta.check_dims(n_basis)
     }
@@ -331,6 +499,19 @@ impl LearningLaw for EModification {
         rate_kernel(&self.eta, y, e_f, Some(c), weights, out);
     }
 
+    #[inline]
+    fn output_and_rate(
+        &self,
+        y: &[f64],
+        e_f: &[f64],
+        weights: MatRef<'_, f64>,
+        out_output: &mut [f64],
+        out_rate: MatMut<'_, f64>,
+    ) {
+        let c = self.delta * norm2(e_f);
+        fused_kernel(&self.eta, y, e_f, Some(c), weights, out_output, out_rate);
+    }
+
     fn check_dims(&self, n_basis: usize) -> Result<(), RbfError> {
         self.eta.check_dims(n_basis)
     }
@@ -374,6 +555,26 @@ impl LearningLaw for SigmaModification {
     #[inline]
     fn weight_rate(&self, y: &[f64], e_f: &[f64], weights: MatRef<'_, f64>, out: MatMut<'_, f64>) {
         rate_kernel(&self.eta, y, e_f, Some(self.sigma), weights, out);
+    }
+
+    #[inline]
+    fn output_and_rate(
+        &self,
+        y: &[f64],
+        e_f: &[f64],
+        weights: MatRef<'_, f64>,
+        out_output: &mut [f64],
+        out_rate: MatMut<'_, f64>,
+    ) {
+        fused_kernel(
+            &self.eta,
+            y,
+            e_f,
+            Some(self.sigma),
+            weights,
+            out_output,
+            out_rate,
+        );
     }
 
     fn check_dims(&self, n_basis: usize) -> Result<(), RbfError> {
@@ -425,6 +626,18 @@ impl<L: LearningLaw> Projection<L> {
     pub fn bound(&self) -> f64 {
         self.bound
     }
+
+    /// On or outside the ball, remove the outward component of `out`
+    /// (the inner law's rate), see the type's docs.
+    fn remove_outward(&self, weights: MatRef<'_, f64>, out: MatMut<'_, f64>) {
+        let n2 = frobenius_inner(weights, weights);
+        if n2.sqrt() >= self.bound {
+            let ip = frobenius_inner(weights, out.as_ref());
+            if ip > 0.0 {
+                axpy(-(ip / n2), weights, out);
+            }
+        }
+    }
 }
 
 impl<L: LearningLaw> LearningLaw for Projection<L> {
@@ -436,13 +649,20 @@ impl<L: LearningLaw> LearningLaw for Projection<L> {
         mut out: MatMut<'_, f64>,
     ) {
         self.inner.weight_rate(y, e_f, weights, out.as_mut());
-        let n2 = frobenius_inner(weights, weights);
-        if n2.sqrt() >= self.bound {
-            let ip = frobenius_inner(weights, out.as_ref());
-            if ip > 0.0 {
-                axpy(-(ip / n2), weights, out);
-            }
-        }
+        self.remove_outward(weights, out);
+    }
+
+    fn output_and_rate(
+        &self,
+        y: &[f64],
+        e_f: &[f64],
+        weights: MatRef<'_, f64>,
+        out_output: &mut [f64],
+        mut out_rate: MatMut<'_, f64>,
+    ) {
+        self.inner
+            .output_and_rate(y, e_f, weights, out_output, out_rate.as_mut());
+        self.remove_outward(weights, out_rate);
     }
 
     fn project(&self, mut weights: MatMut<'_, f64>) {
@@ -520,6 +740,23 @@ impl<L: LearningLaw> LearningLaw for DeadZone<L> {
         }
     }
 
+    fn output_and_rate(
+        &self,
+        y: &[f64],
+        e_f: &[f64],
+        weights: MatRef<'_, f64>,
+        out_output: &mut [f64],
+        mut out_rate: MatMut<'_, f64>,
+    ) {
+        if norm2(e_f) <= self.d0 {
+            network_output(weights, y, out_output);
+            out_rate.fill(-0.0);
+        } else {
+            self.inner
+                .output_and_rate(y, e_f, weights, out_output, out_rate);
+        }
+    }
+
     fn project(&self, weights: MatMut<'_, f64>) {
         self.inner.project(weights);
     }
@@ -584,6 +821,26 @@ impl LearningLaw for AnyLaw {
             AnyLaw::SigmaModification(l) => l.weight_rate(y, e_f, weights, out),
             AnyLaw::Projection(l) => l.weight_rate(y, e_f, weights, out),
             AnyLaw::DeadZone(l) => l.weight_rate(y, e_f, weights, out),
+        }
+    }
+
+    #[inline]
+    fn output_and_rate(
+        &self,
+        y: &[f64],
+        e_f: &[f64],
+        weights: MatRef<'_, f64>,
+        out_output: &mut [f64],
+        out_rate: MatMut<'_, f64>,
+    ) {
+        match self {
+            AnyLaw::Gradient(l) => l.output_and_rate(y, e_f, weights, out_output, out_rate),
+            AnyLaw::EModification(l) => l.output_and_rate(y, e_f, weights, out_output, out_rate),
+            AnyLaw::SigmaModification(l) => {
+                l.output_and_rate(y, e_f, weights, out_output, out_rate)
+            }
+            AnyLaw::Projection(l) => l.output_and_rate(y, e_f, weights, out_output, out_rate),
+            AnyLaw::DeadZone(l) => l.output_and_rate(y, e_f, weights, out_output, out_rate),
         }
     }
 

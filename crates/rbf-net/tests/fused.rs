@@ -1,0 +1,165 @@
+//! Law checked: `LearningLaw::output_and_rate` equals `network_output`
+//! followed by `weight_rate`, bit for bit, for every law (gradient, e- and
+//! sigma-modification with scalar and diagonal `eta`, projection, dead zone,
+//! `AnyLaw` and a law that keeps the default), for contiguous, padded
+//! (owned `Mat`) and strided (row-major) views; and the output is
+//! `Theta^T Y` (eq. 19) to rounding.
+
+use faer::{Mat, MatMut, MatRef};
+use proptest::prelude::*;
+use rbf_net::{
+    AnyLaw, DeadZone, EModification, Gradient, LearningLaw, LearningRate, Projection, RbfError,
+    SigmaModification, network_output,
+};
+
+/// A law that only implements `weight_rate` (uses the provided default).
+struct Plain(Gradient);
+impl LearningLaw for Plain {
+    fn weight_rate(&self, y: &[f64], e_f: &[f64], w: MatRef<'_, f64>, out: MatMut<'_, f64>) {
+        self.0.weight_rate(y, e_f, w, out);
+    }
+    fn check_dims(&self, n_basis: usize) -> Result<(), RbfError> {
+        self.0.check_dims(n_basis)
+    }
+}
+
+fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
+/// Separate calls on column-major slices: (output, rate column-major).
+fn separate(law: &impl LearningLaw, y: &[f64], e: &[f64], th: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let (n, m) = (y.len(), e.len());
+    let w = MatRef::from_column_major_slice(th, n, m);
+    let mut o = vec![f64::NAN; m];
+    let mut r = vec![f64::NAN; n * m];
+    network_output(w, y, &mut o);
+    law.weight_rate(y, e, w, MatMut::from_column_major_slice_mut(&mut r, n, m));
+    (o, r)
+}
+
+/// The fused call through three kinds of views, each returned column-major.
+fn fused_all(
+    law: &impl LearningLaw,
+    y: &[f64],
+    e: &[f64],
+    th: &[f64],
+) -> Vec<(Vec<f64>, Vec<f64>)> {
+    let (n, m) = (y.len(), e.len());
+    let mut res = Vec::new();
+    // Contiguous.
+    let mut o = vec![f64::NAN; m];
+    let mut r = vec![f64::NAN; n * m];
+    law.output_and_rate(
+        y,
+        e,
+        MatRef::from_column_major_slice(th, n, m),
+        &mut o,
+        MatMut::from_column_major_slice_mut(&mut r, n, m),
+    );
+    res.push((o, r));
+    // Owned Mat (column stride possibly padded beyond n).
+    let wm = Mat::from_fn(n, m, |i, j| th[j * n + i]);
+    let mut rm = Mat::from_fn(n, m, |_, _| f64::NAN);
+    let mut o = vec![f64::NAN; m];
+    law.output_and_rate(y, e, wm.as_ref(), &mut o, rm.as_mut());
+    let r: Vec<f64> = (0..n * m).map(|k| rm[(k % n, k / n)]).collect();
+    res.push((o, r));
+    // Strided (row-major) views.
+    let mut th_rm = vec![0.0; n * m];
+    for j in 0..m {
+        for i in 0..n {
+            th_rm[i * m + j] = th[j * n + i];
+        }
+    }
+    let mut r_rm = vec![f64::NAN; n * m];
+    let mut o = vec![f64::NAN; m];
+    law.output_and_rate(
+        y,
+        e,
+        MatRef::from_row_major_slice(&th_rm, n, m),
+        &mut o,
+        MatMut::from_row_major_slice_mut(&mut r_rm, n, m),
+    );
+    let r: Vec<f64> = (0..n * m).map(|k| r_rm[(k % n) * m + k / n]).collect();
+    res.push((o, r));
+    res
+}
+
+fn check(law: &impl LearningLaw, y: &[f64], e: &[f64], th: &[f64]) -> Result<(), TestCaseError> {
+    let (o, r) = separate(law, y, e, th);
+    for (fo, fr) in fused_all(law, y, e, th) {
+        prop_assert_eq!(bits(&fo), bits(&o));
+        prop_assert_eq!(bits(&fr), bits(&r));
+    }
+    // Independent check of the output: Theta^T Y to rounding.
+    let n = y.len();
+    for (j, &oj) in o.iter().enumerate() {
+        let want: f64 = (0..n).map(|i| th[j * n + i] * y[i]).sum();
+        let scale: f64 = (0..n).map(|i| (th[j * n + i] * y[i]).abs()).sum();
+        prop_assert!((oj - want).abs() <= 1e-14 * (1.0 + scale));
+    }
+    Ok(())
+}
+
+fn case() -> impl Strategy<Value = (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>)> {
+    (1usize..40, 1usize..4).prop_flat_map(|(n, m)| {
+        (
+            proptest::collection::vec(0.0f64..1.0, n),
+            proptest::collection::vec(-2.0f64..2.0, m),
+            proptest::collection::vec(-3.0f64..3.0, n * m),
+            proptest::collection::vec(0.01f64..2.0, n),
+        )
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(128))]
+
+    #[test]
+    fn fused_equals_separate_for_every_law(
+        (y, e, th, d) in case(),
+        delta in 0.0f64..1.0,
+        sigma in 0.0f64..1.0,
+        bound in 0.1f64..10.0,
+        d0 in 0.0f64..3.0,
+    ) {
+        for eta in [LearningRate::Scalar(d[0]), LearningRate::Diagonal(d.clone())] {
+            let g = Gradient::new(eta.clone()).unwrap();
+            let em = EModification::new(eta.clone(), delta).unwrap();
+            let sm = SigmaModification::new(eta.clone(), sigma).unwrap();
+            check(&g, &y, &e, &th)?;
+            check(&em, &y, &e, &th)?;
+            check(&sm, &y, &e, &th)?;
+            check(&Plain(g.clone()), &y, &e, &th)?;
+            let proj = Projection::new(em.clone(), bound).unwrap();
+            check(&proj, &y, &e, &th)?;
+            let dz = DeadZone::new(sm.clone(), d0).unwrap();
+            check(&dz, &y, &e, &th)?;
+            let any: [AnyLaw; 5] = [
+                g.clone().into(),
+                em.clone().into(),
+                sm.clone().into(),
+                Projection::new(AnyLaw::from(g.clone()), bound).unwrap().into(),
+                DeadZone::new(AnyLaw::from(em.clone()), d0).unwrap().into(),
+            ];
+            for l in &any {
+                check(l, &y, &e, &th)?;
+            }
+        }
+    }
+}
+
+/// Teeth: the comparison sees a wrong output (the check is able to fail).
+#[test]
+fn comparison_detects_a_changed_output() {
+    let law = Gradient::new(LearningRate::Scalar(0.5)).unwrap();
+    let (y, e, th) = ([0.5, 0.25, 1.0], [1.0], [0.1, -0.2, 0.3]);
+    let (o, _) = separate(&law, &y, &e, &th);
+    let mut th2 = th;
+    th2[2] += 1e-3;
+    let f = fused_all(&law, &y, &e, &th2);
+    assert_ne!(bits(&f[0].0), bits(&o));
+    // Paper-sized golden: Theta^T Y by hand, 0.1*0.5 - 0.2*0.25 + 0.3*1 = 0.3.
+    assert!((o[0] - 0.3).abs() < 1e-15);
+}
