@@ -50,7 +50,8 @@ fn bench_step<C: Controller>(c: &mut Criterion, name: &str, mut ctrl: C) {
 }
 
 /// The pieces of one step that live in `rbf-net` (both networks): basis
-/// evaluation, network output, e-modification rate. For attributing the step time.
+/// evaluation, network output, e-modification rate, and the fused output +
+/// rate the step uses. For attributing the step time.
 fn bench_components(c: &mut Criterion) {
     use faer::{MatMut, MatRef};
     use rbf_net::{Basis, EModification, LearningLaw, LearningRate, network_output};
@@ -108,6 +109,27 @@ fn bench_components(c: &mut Criterion) {
                 MatMut::from_column_major_slice_mut(&mut r2, 44, 1),
             );
             black_box((&r1, &r2));
+        })
+    });
+    c.bench_function("component_fused_output_and_rate_88x2_44x1", |b| {
+        b.iter(|| {
+            let w = MatRef::from_column_major_slice(black_box(&w1), 88, 2);
+            law.output_and_rate(
+                &y1,
+                black_box(&[0.1, -0.2]),
+                w,
+                &mut o1,
+                MatMut::from_column_major_slice_mut(&mut r1, 88, 2),
+            );
+            let w = MatRef::from_column_major_slice(black_box(&w2), 44, 1);
+            law.output_and_rate(
+                &y2,
+                black_box(&[0.3]),
+                w,
+                &mut o2,
+                MatMut::from_column_major_slice_mut(&mut r2, 44, 1),
+            );
+            black_box((&o1, &o2, &r1, &r2));
         })
     });
 }

@@ -211,22 +211,25 @@ fn fused_col(y: &[f64], th: &[f64], o: &mut [f64], rate: impl Fn(usize, f64, f64
     let n = y.len();
     let (y, th, o) = (&y[..n], &th[..n], &mut o[..n]);
     let n4 = n / 4 * 4;
+    let (y4, yr) = y.split_at(n4);
+    let (t4, tr) = th.split_at(n4);
+    let (o4, or) = o.split_at_mut(n4);
     let mut s = [0.0f64; 4];
-    let mut i = 0;
-    while i < n4 {
-        for (l, sl) in s.iter_mut().enumerate() {
-            let (yi, t) = (y[i + l], th[i + l]);
-            *sl += t * yi;
-            o[i + l] = rate(i + l, yi, t);
+    for (k, ((yc, tc), oc)) in y4
+        .chunks_exact(4)
+        .zip(t4.chunks_exact(4))
+        .zip(o4.chunks_exact_mut(4))
+        .enumerate()
+    {
+        for l in 0..4 {
+            s[l] += tc[l] * yc[l];
+            oc[l] = rate(4 * k + l, yc[l], tc[l]);
         }
-        i += 4;
     }
     let mut tail = 0.0;
-    while i < n {
-        let (yi, t) = (y[i], th[i]);
+    for (k, ((&yi, &t), oi)) in yr.iter().zip(tr).zip(or.iter_mut()).enumerate() {
         tail += t * yi;
-        o[i] = rate(i, yi, t);
-        i += 1;
+        *oi = rate(n4 + k, yi, t);
     }
     ((s[0] + s[1]) + (s[2] + s[3])) + tail
 }
