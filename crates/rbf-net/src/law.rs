@@ -289,8 +289,8 @@ fn fused_kernel(
     debug_assert_eq!((out_rate.nrows(), out_rate.ncols()), (n, m));
     let contiguous = weights.row_stride() == 1
         && out_rate.row_stride() == 1
-        && weights.col_stride() >= n as isize
-        && out_rate.col_stride() >= n as isize
+        && weights.col_stride() == n as isize
+        && out_rate.col_stride() == n as isize
         && n > 0
         && m > 0;
     if !contiguous {
@@ -303,12 +303,13 @@ fn fused_kernel(
         out_rate.col_stride() as usize,
     );
     let (len_w, len_o) = ((m - 1) * ld_w + n, (m - 1) * ld_o + n);
-    // SAFETY: both views have row stride 1 and column stride `ld >= n`, so
-    // their elements `(i, j)` lie at `ptr + i + j ld` inside the
-    // `(m - 1) ld + n` elements starting at the base pointer, all belonging
-    // to the view's allocation; `out_rate` is borrowed mutably (exclusive)
-    // for the lifetime of the slice, `weights` shared, so they do not alias
-    // mutably.
+    // SAFETY: both views have row stride 1 and column stride exactly `n`
+    // (`ld == n`), so they are dense: their elements `(i, j)` are exactly the
+    // `m n` consecutive elements `ptr + i + j n` starting at the base pointer,
+    // and the slices cover nothing outside the views (a padded view, whose
+    // gaps may belong to another live view, takes the separate kernels).
+    // `out_rate` is borrowed mutably (exclusive) for the lifetime of the
+    // slice, `weights` shared, so they do not alias mutably.
     let w = unsafe { core::slice::from_raw_parts(weights.as_ptr(), len_w) };
     let o = unsafe { core::slice::from_raw_parts_mut(out_rate.as_ptr_mut(), len_o) };
     #[cfg(target_arch = "x86_64")]
