@@ -727,56 +727,20 @@ fn summaries_are_computed_only_for_samples_whose_recorder_wants_them() {
     let plant = Plant::ideal(paper_robot()).unwrap();
     let path = joint_path();
     let run_with = |continuous: bool| {
-        let mut ctrl = ProbePd::new(3, 10.0, 20.0);
+        let go = |rec: &mut dyn Recorder| {
+            let mut rec = rec;
+            let mut ctrl = ProbePd::new(3, 10.0, 20.0);
+            let c = cfg(1e-3, 20);
+            let out = if continuous {
+                run_continuous(&plant, &mut ctrl, &path, None, &Q0, &[0.0; 3], &c, &mut rec)
+            } else {
+                run_sampled(&plant, &mut ctrl, &path, None, &Q0, &[0.0; 3], &c, &mut rec)
+            };
+            out.unwrap()
+        };
         let mut all = VecRecorder::default();
         let mut some = EveryThird::default();
-        let (a, b) = if continuous {
-            let a = run_continuous(
-                &plant,
-                &mut ctrl,
-                &path,
-                None,
-                &Q0,
-                &[0.0; 3],
-                &cfg(1e-3, 20),
-                &mut all,
-            );
-            let mut ctrl = ProbePd::new(3, 10.0, 20.0);
-            let b = run_continuous(
-                &plant,
-                &mut ctrl,
-                &path,
-                None,
-                &Q0,
-                &[0.0; 3],
-                &cfg(1e-3, 20),
-                &mut some,
-            );
-            (a.unwrap(), b.unwrap())
-        } else {
-            let a = run_sampled(
-                &plant,
-                &mut ctrl,
-                &path,
-                None,
-                &Q0,
-                &[0.0; 3],
-                &cfg(1e-3, 20),
-                &mut all,
-            );
-            let mut ctrl = ProbePd::new(3, 10.0, 20.0);
-            let b = run_sampled(
-                &plant,
-                &mut ctrl,
-                &path,
-                None,
-                &Q0,
-                &[0.0; 3],
-                &cfg(1e-3, 20),
-                &mut some,
-            );
-            (a.unwrap(), b.unwrap())
-        };
+        let (a, b) = (go(&mut all), go(&mut some));
         assert_eq!(all.rows.len(), 20);
         assert_eq!(some.0.rows.len(), 20);
         for (x, y) in all.rows.iter().zip(&some.0.rows) {
