@@ -3,7 +3,9 @@
 //! reference is given, `evaluate` builds both network inputs, evaluates both
 //! bases, both network outputs, the torque, and the rates of all 222
 //! adaptive states. Run-time dispatched (`AnyBasis`/`AnyLaw`) and statically
-//! typed variants. Target: <= 100 ns median.
+//! typed variants. Target: <= 100 ns median. The `*_sampled_step_*` benches
+//! time `evaluate_and_step` instead (what the sampled-data loop calls): the
+//! same work plus the forward-Euler update of the 222 states, fused.
 //!
 //! `cargo bench -p adaptive-ctrl --bench controller -- --warm-up-time 1 --measurement-time 3`
 
@@ -27,6 +29,28 @@ fn bench_step<C: Controller>(c: &mut Criterion, name: &str, mut ctrl: C) {
         [0.0444, -0.1571, 0.0339],
         [-0.05, 0.02, 0.0],
     );
+    let mut stepped = state.clone();
+    c.bench_function(&name.replace("_step_", "_sampled_step_"), |b| {
+        b.iter(|| {
+            ctrl.evaluate_and_step(
+                black_box(0.0),
+                Measurement {
+                    q: black_box(&q),
+                    qd: black_box(&qd),
+                },
+                Reference {
+                    q: black_box(&rq),
+                    qd: black_box(&rqd),
+                    qdd: black_box(&rqdd),
+                },
+                black_box(1e-4),
+                &mut stepped,
+                &mut u,
+                &mut rate,
+            );
+            black_box((&u, &stepped));
+        })
+    });
     c.bench_function(name, |b| {
         b.iter(|| {
             ctrl.evaluate(

@@ -58,6 +58,31 @@ pub trait Controller {
     fn project_state(&self, state: &mut [f64]) {
         let _ = state;
     }
+    /// One sample of a sampled-data loop with forward-Euler adaptation:
+    /// write the torque for `state` (as [`evaluate`](Self::evaluate)), then
+    /// replace `state` by `state + ts * d(state)/dt` (element-wise, rate for
+    /// the state on entry) and apply [`project_state`](Self::project_state).
+    ///
+    /// The default does exactly that, with `rate_scratch` (length
+    /// `state_len`, contents on return unspecified) holding the rate.
+    /// Implementations may fuse the passes (the NN controller steps its
+    /// weights in the same pass that computes its output) but must give the
+    /// same bits as the default. Must not allocate.
+    #[allow(clippy::too_many_arguments)]
+    fn evaluate_and_step(
+        &mut self,
+        t: f64,
+        meas: Measurement<'_>,
+        reference: Reference<'_>,
+        ts: f64,
+        state: &mut [f64],
+        torque_out: &mut [f64],
+        rate_scratch: &mut [f64],
+    ) {
+        self.evaluate(t, meas, reference, state, torque_out, rate_scratch);
+        euler_step(ts, rate_scratch, state);
+        self.project_state(state);
+    }
     /// Number of adaptive sub-controllers reported by [`summarize`](Self::summarize).
     fn n_summaries(&self) -> usize;
     /// Write one [`AdaptiveSummary`] per sub-controller (length `n_summaries`).
@@ -88,10 +113,32 @@ impl<C: Controller + ?Sized> Controller for Box<C> {
     fn project_state(&self, state: &mut [f64]) {
         (**self).project_state(state)
     }
+    fn evaluate_and_step(
+        &mut self,
+        t: f64,
+        meas: Measurement<'_>,
+        reference: Reference<'_>,
+        ts: f64,
+        state: &mut [f64],
+        torque_out: &mut [f64],
+        rate_scratch: &mut [f64],
+    ) {
+        (**self).evaluate_and_step(t, meas, reference, ts, state, torque_out, rate_scratch)
+    }
     fn n_summaries(&self) -> usize {
         (**self).n_summaries()
     }
     fn summarize(&self, state: &[f64], out: &mut [AdaptiveSummary]) {
         (**self).summarize(state, out)
+    }
+}
+
+/// Forward Euler on a flat state: `state[i] += ts * rate[i]` (the update of
+/// [`Controller::evaluate_and_step`]'s default).
+#[inline]
+pub fn euler_step(ts: f64, rate: &[f64], state: &mut [f64]) {
+    debug_assert_eq!(rate.len(), state.len());
+    for (s, &r) in state.iter_mut().zip(rate) {
+        *s += ts * r;
     }
 }

@@ -178,6 +178,34 @@ impl<C: JointController> Controller for Decentralized<C> {
         }
     }
 
+    fn evaluate_and_step(
+        &mut self,
+        t: f64,
+        meas: Measurement<'_>,
+        reference: Reference<'_>,
+        ts: f64,
+        state: &mut [f64],
+        torque_out: &mut [f64],
+        rate_scratch: &mut [f64],
+    ) {
+        debug_assert_eq!(torque_out.len(), self.dof);
+        debug_assert_eq!(state.len(), self.state_len());
+        debug_assert_eq!(rate_scratch.len(), self.state_len());
+        torque_out.fill(0.0);
+        for (i, part) in self.parts.iter_mut().enumerate() {
+            let r = self.state_offsets[i]..self.state_offsets[i + 1];
+            part.evaluate_and_step(
+                t,
+                meas,
+                reference,
+                ts,
+                &mut state[r.clone()],
+                torque_out,
+                &mut rate_scratch[r],
+            );
+        }
+    }
+
     fn project_state(&self, state: &mut [f64]) {
         for (i, part) in self.parts.iter().enumerate() {
             let r = self.state_offsets[i]..self.state_offsets[i + 1];

@@ -45,7 +45,7 @@ mod nn;
 pub mod paper;
 mod sliding;
 
-pub use controller::{AdaptiveSummary, Controller, Measurement, Reference};
+pub use controller::{AdaptiveSummary, Controller, Measurement, Reference, euler_step};
 pub use decentralized::{Decentralized, JointController};
 pub use error::CtrlError;
 pub use filtered::{filtered_error, filtered_error_scalar, sgn};

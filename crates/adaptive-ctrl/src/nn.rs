@@ -258,6 +258,53 @@ impl<B: Basis, L: LearningLaw> NnAdaptive<B, L> {
     }
 }
 
+impl<B: Basis, L: LearningLaw> NnAdaptive<B, L> {
+    /// `e_f = edot + Lambda e` with `e = q - q_d` (eqs. 3, 4) into
+    /// `self.e_f`, and the PD torque `u = -K e_f` (eq. 14) of the own joints.
+    /// Returns `|e_f|_1`.
+    #[inline(always)]
+    fn errors_and_pd(
+        &mut self,
+        meas: Measurement<'_>,
+        reference: Reference<'_>,
+        torque_out: &mut [f64],
+    ) -> f64 {
+        debug_assert_eq!(meas.q.len(), self.dof);
+        debug_assert_eq!(meas.qd.len(), self.dof);
+        debug_assert_eq!(reference.q.len(), self.dof);
+        debug_assert_eq!(reference.qd.len(), self.dof);
+        debug_assert_eq!(reference.qdd.len(), self.dof);
+        debug_assert_eq!(torque_out.len(), self.dof);
+        let mut e_f_l1 = 0.0;
+        for i in 0..self.joints.len() {
+            let j = self.joints[i];
+            let e = meas.q[j] - reference.q[j];
+            let edot = meas.qd[j] - reference.qd[j];
+            let ef = filtered_error_scalar(e, edot, self.lambda[i]);
+            self.e_f[i] = ef;
+            e_f_l1 += ef.abs();
+        }
+        for i in 0..self.joints.len() {
+            torque_out[self.joints[i]] = -self.k[i] * self.e_f[i];
+        }
+        e_f_l1
+    }
+
+    /// Sliding part: `u -= eps_hat switch(e_f)` (eq. 14); returns
+    /// `d(eps_hat)/dt` (eq. 22). Only called with a sliding law.
+    #[inline(always)]
+    fn sliding_torque(&self, eps_hat: f64, e_f_l1: f64, torque_out: &mut [f64]) -> f64 {
+        let Some(s) = &self.sliding else {
+            return 0.0;
+        };
+        let switch = s.switch();
+        for (&j, &ef) in self.joints.iter().zip(&self.e_f) {
+            torque_out[j] -= eps_hat * switch.eval(ef);
+        }
+        s.rate(e_f_l1, eps_hat)
+    }
+}
+
 impl<B: Basis, L: LearningLaw> Controller for NnAdaptive<B, L> {
     fn dof(&self) -> usize {
         self.dof
@@ -296,24 +343,8 @@ impl<B: Basis, L: LearningLaw> Controller for NnAdaptive<B, L> {
         debug_assert_eq!(state.len(), self.state_len());
         debug_assert_eq!(state_rate_out.len(), self.state_len());
 
-        let m = self.joints.len();
         let nw = self.n_weights();
-
-        // e = q - q_d, edot = qd - qd_d, e_f = edot + Lambda e (eqs. 3, 4).
-        let mut e_f_l1 = 0.0;
-        for i in 0..m {
-            let j = self.joints[i];
-            let e = meas.q[j] - reference.q[j];
-            let edot = meas.qd[j] - reference.qd[j];
-            let ef = filtered_error_scalar(e, edot, self.lambda[i]);
-            self.e_f[i] = ef;
-            e_f_l1 += ef.abs();
-        }
-
-        // PD part: u = -K e_f (eq. 14).
-        for i in 0..m {
-            torque_out[self.joints[i]] = -self.k[i] * self.e_f[i];
-        }
+        let e_f_l1 = self.errors_and_pd(meas, reference, torque_out);
 
         // Network: u -= Theta_hat^T Y(x) (eqs. 13, 19); Theta_hat' from the law.
         let (state_w, state_eps) = state.split_at(nw);
@@ -321,25 +352,61 @@ impl<B: Basis, L: LearningLaw> Controller for NnAdaptive<B, L> {
         if let Some(n) = &mut self.network {
             n.spec.input.build(&self.joints, meas, reference, &mut n.x);
             n.spec.basis.eval(&n.x, &mut n.y);
+            let m = self.joints.len();
             let w = MatRef::from_column_major_slice(state_w, n.n_basis, m);
             let w_rate = MatMut::from_column_major_slice_mut(rate_w, n.n_basis, m);
             // R_hat and Theta_hat' in one pass over Theta_hat (e_f is known).
             n.spec
                 .law
                 .output_and_rate(&n.y, &self.e_f, w, &mut n.r_hat, w_rate);
-            for i in 0..m {
-                torque_out[self.joints[i]] -= n.r_hat[i];
+            for (&j, &r) in self.joints.iter().zip(&n.r_hat) {
+                torque_out[j] -= r;
             }
         }
 
         // Sliding part: u -= eps_hat switch(e_f) (eq. 14); eps_hat' by eq. 22.
-        if let Some(s) = &self.sliding {
-            let eps_hat = state_eps[0];
-            let switch = s.switch();
-            for i in 0..m {
-                torque_out[self.joints[i]] -= eps_hat * switch.eval(self.e_f[i]);
+        if let Some(eps_hat) = state_eps.first() {
+            rate_eps[0] = self.sliding_torque(*eps_hat, e_f_l1, torque_out);
+        }
+    }
+
+    /// One pass: torque, and the network weights stepped by the law's fused
+    /// [`LearningLaw::output_and_step`] (which projects them); `eps_hat` by
+    /// `eps_hat + ts * rate`. Bit-identical to the default.
+    fn evaluate_and_step(
+        &mut self,
+        _t: f64,
+        meas: Measurement<'_>,
+        reference: Reference<'_>,
+        ts: f64,
+        state: &mut [f64],
+        torque_out: &mut [f64],
+        rate_scratch: &mut [f64],
+    ) {
+        debug_assert_eq!(state.len(), self.state_len());
+        debug_assert_eq!(rate_scratch.len(), self.state_len());
+        let nw = self.n_weights();
+        let e_f_l1 = self.errors_and_pd(meas, reference, torque_out);
+
+        let (state_w, state_eps) = state.split_at_mut(nw);
+        if let Some(n) = &mut self.network {
+            n.spec.input.build(&self.joints, meas, reference, &mut n.x);
+            n.spec.basis.eval(&n.x, &mut n.y);
+            let m = self.joints.len();
+            let w = MatMut::from_column_major_slice_mut(state_w, n.n_basis, m);
+            let scratch =
+                MatMut::from_column_major_slice_mut(&mut rate_scratch[..nw], n.n_basis, m);
+            n.spec
+                .law
+                .output_and_step(&n.y, &self.e_f, ts, w, &mut n.r_hat, scratch);
+            for (&j, &r) in self.joints.iter().zip(&n.r_hat) {
+                torque_out[j] -= r;
             }
-            rate_eps[0] = s.rate(e_f_l1, eps_hat);
+        }
+
+        if let Some(eps_hat) = state_eps.first_mut() {
+            let rate = self.sliding_torque(*eps_hat, e_f_l1, torque_out);
+            *eps_hat += ts * rate;
         }
     }
 

@@ -1,5 +1,6 @@
 //! Law checked: the hot path does not allocate. `Controller::evaluate`,
-//! `project_state` and `summarize` of the paper's decentralized controller
+//! `evaluate_and_step` (the fused sampled-data step), `project_state` and
+//! `summarize` of the paper's decentralized controller
 //! (run-time dispatched and statically typed, every variant) perform zero
 //! heap allocations, counted by a global allocator that counts only on the
 //! measuring thread while a flag is set. The counter is shown to work by a
@@ -86,6 +87,19 @@ fn run_steps<C: Controller>(ctrl: &mut C) -> usize {
             }
             ctrl.project_state(&mut state);
             ctrl.summarize(&state, &mut summaries);
+            ctrl.evaluate_and_step(
+                t,
+                Measurement { q: &q, qd: &qd },
+                Reference {
+                    q: &rq,
+                    qd: &rqd,
+                    qdd: &rqdd,
+                },
+                1e-4,
+                &mut state,
+                &mut u,
+                &mut rate,
+            );
         }
     })
 }

@@ -115,6 +115,32 @@ pub trait LearningLaw {
         network_output(weights, y, out_output);
         self.weight_rate(y, e_f, weights, out_rate);
     }
+    /// The sampled-data update in one call: `out_output = weights^T y` for
+    /// the weights on entry (eq. 19), then one forward-Euler step
+    /// `weights += ts * d(Theta_hat)/dt` (rate as
+    /// [`weight_rate`](Self::weight_rate), for the weights on entry) followed
+    /// by [`project`](Self::project).
+    ///
+    /// The default does exactly that through
+    /// [`output_and_rate`](Self::output_and_rate) into `rate_scratch` (same
+    /// shape as `weights`; its contents on return are unspecified). The
+    /// leakage laws ([`Gradient`], [`EModification`], [`SigmaModification`],
+    /// and [`DeadZone`], [`AnyLaw`] around them) override it with one pass that
+    /// reads and writes each weight once, without touching `rate_scratch`; the
+    /// results are bit-identical to the default. Must not allocate.
+    fn output_and_step(
+        &self,
+        y: &[f64],
+        e_f: &[f64],
+        ts: f64,
+        mut weights: MatMut<'_, f64>,
+        out_output: &mut [f64],
+        mut rate_scratch: MatMut<'_, f64>,
+    ) {
+        self.output_and_rate(y, e_f, weights.as_ref(), out_output, rate_scratch.as_mut());
+        axpy(ts, rate_scratch.as_ref(), weights.as_mut());
+        self.project(weights);
+    }
     /// After a discrete integration step, map the weights back onto the law's
     /// constraint set (only [`Projection`] has one: the Frobenius ball). The
     /// default does nothing. Must not allocate.
@@ -323,6 +349,53 @@ fn fused_kernel(
     fused_contig(eta, y, e_f, c, w, ld_w, o, ld_o, out_output);
 }
 
+/// The fused output + rate + Euler pass ([`crate::step`]) for dense views
+/// (row stride 1, column stride `n`); other views take [`fused_kernel`] into
+/// `rate_scratch` and the Euler update. Bit-identical either way. The laws
+/// that use it have no projection, so none is applied.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn fused_step_kernel(
+    eta: &LearningRate,
+    y: &[f64],
+    e_f: &[f64],
+    c: Option<f64>,
+    ts: f64,
+    weights: MatMut<'_, f64>,
+    out_output: &mut [f64],
+    mut rate_scratch: MatMut<'_, f64>,
+) {
+    let (n, m) = (y.len(), e_f.len());
+    debug_assert_eq!(out_output.len(), m);
+    debug_assert_eq!((weights.nrows(), weights.ncols()), (n, m));
+    let dense = weights.row_stride() == 1 && (m <= 1 || weights.col_stride() == n as isize);
+    if !dense || n == 0 || m == 0 {
+        fused_kernel(
+            eta,
+            y,
+            e_f,
+            c,
+            weights.as_ref(),
+            out_output,
+            rate_scratch.as_mut(),
+        );
+        axpy(ts, rate_scratch.as_ref(), weights);
+        return;
+    }
+    // SAFETY: the view has row stride 1 and (for m > 1) column stride exactly
+    // `n`, so its elements are exactly the `n m` consecutive elements from the
+    // base pointer; it is borrowed mutably (exclusively) for the slice's life.
+    let w = unsafe { core::slice::from_raw_parts_mut(weights.as_ptr_mut(), n * m) };
+    crate::step::step_dense(
+        crate::step::RateForm::new(eta, c),
+        y,
+        e_f,
+        ts,
+        w,
+        out_output,
+    );
+}
+
 /// [`fused_contig`] compiled with AVX (4 lanes): the same IEEE operations in
 /// the same order (no fused multiply-add), so the same bits as the baseline.
 #[cfg(target_arch = "x86_64")]
@@ -455,6 +528,28 @@ impl LearningLaw for Gradient {
         fused_kernel(&self.eta, y, e_f, None, weights, out_output, out_rate);
     }
 
+    #[inline]
+    fn output_and_step(
+        &self,
+        y: &[f64],
+        e_f: &[f64],
+        ts: f64,
+        weights: MatMut<'_, f64>,
+        out_output: &mut [f64],
+        rate_scratch: MatMut<'_, f64>,
+    ) {
+        fused_step_kernel(
+            &self.eta,
+            y,
+            e_f,
+            None,
+            ts,
+            weights,
+            out_output,
+            rate_scratch,
+        );
+    }
+
     fn check_dims(&self, n_basis: usize) -> Result<(), RbfError> {
         self.eta.check_dims(n_basis)
     }
@@ -514,6 +609,29 @@ impl LearningLaw for EModification {
     ) {
         let c = self.delta * norm2(e_f);
         fused_kernel(&self.eta, y, e_f, Some(c), weights, out_output, out_rate);
+    }
+
+    #[inline]
+    fn output_and_step(
+        &self,
+        y: &[f64],
+        e_f: &[f64],
+        ts: f64,
+        weights: MatMut<'_, f64>,
+        out_output: &mut [f64],
+        rate_scratch: MatMut<'_, f64>,
+    ) {
+        let c = self.delta * norm2(e_f);
+        fused_step_kernel(
+            &self.eta,
+            y,
+            e_f,
+            Some(c),
+            ts,
+            weights,
+            out_output,
+            rate_scratch,
+        );
     }
 
     fn check_dims(&self, n_basis: usize) -> Result<(), RbfError> {
@@ -578,6 +696,29 @@ impl LearningLaw for SigmaModification {
             weights,
             out_output,
             out_rate,
+        );
+    }
+
+    #[inline]
+    fn output_and_step(
+        &self,
+        y: &[f64],
+        e_f: &[f64],
+        ts: f64,
+        weights: MatMut<'_, f64>,
+        out_output: &mut [f64],
+        rate_scratch: MatMut<'_, f64>,
+    ) {
+        let sigma = Some(self.sigma);
+        fused_step_kernel(
+            &self.eta,
+            y,
+            e_f,
+            sigma,
+            ts,
+            weights,
+            out_output,
+            rate_scratch,
         );
     }
 
@@ -761,6 +902,26 @@ impl<L: LearningLaw> LearningLaw for DeadZone<L> {
         }
     }
 
+    fn output_and_step(
+        &self,
+        y: &[f64],
+        e_f: &[f64],
+        ts: f64,
+        weights: MatMut<'_, f64>,
+        out_output: &mut [f64],
+        rate_scratch: MatMut<'_, f64>,
+    ) {
+        if norm2(e_f) <= self.d0 {
+            // The rate is -0.0 and `w + ts * -0.0 == w` bit for bit (also for
+            // signed zeros and NaN), so the Euler step leaves the weights.
+            network_output(weights.as_ref(), y, out_output);
+            self.project(weights);
+        } else {
+            self.inner
+                .output_and_step(y, e_f, ts, weights, out_output, rate_scratch);
+        }
+    }
+
     fn project(&self, weights: MatMut<'_, f64>) {
         self.inner.project(weights);
     }
@@ -845,6 +1006,27 @@ impl LearningLaw for AnyLaw {
             }
             AnyLaw::Projection(l) => l.output_and_rate(y, e_f, weights, out_output, out_rate),
             AnyLaw::DeadZone(l) => l.output_and_rate(y, e_f, weights, out_output, out_rate),
+        }
+    }
+
+    #[inline]
+    fn output_and_step(
+        &self,
+        y: &[f64],
+        e_f: &[f64],
+        ts: f64,
+        weights: MatMut<'_, f64>,
+        out_output: &mut [f64],
+        scratch: MatMut<'_, f64>,
+    ) {
+        match self {
+            AnyLaw::Gradient(l) => l.output_and_step(y, e_f, ts, weights, out_output, scratch),
+            AnyLaw::EModification(l) => l.output_and_step(y, e_f, ts, weights, out_output, scratch),
+            AnyLaw::SigmaModification(l) => {
+                l.output_and_step(y, e_f, ts, weights, out_output, scratch)
+            }
+            AnyLaw::Projection(l) => l.output_and_step(y, e_f, ts, weights, out_output, scratch),
+            AnyLaw::DeadZone(l) => l.output_and_step(y, e_f, ts, weights, out_output, scratch),
         }
     }
 

@@ -8,8 +8,11 @@
 //! `Y(x)` into a caller's buffer) and weights held as a plain column-major
 //! `n_basis x n_outputs` matrix that the caller may own (a controller keeps
 //! them inside its flat adaptive-state vector). A [`LearningLaw`] returns the
-//! *rate* `d(Theta_hat)/dt`; it never steps the weights itself, so the
-//! simulator decides how to integrate (at the sample or inside the ODE).
+//! *rate* `d(Theta_hat)/dt`, so the simulator decides how to integrate (at the
+//! sample or inside the ODE); its one stepping method,
+//! [`LearningLaw::output_and_step`], is the forward-Euler update at the
+//! sample fused into the pass that computes the output (AVX when the CPU has
+//! it), bit-identical to stepping the rate.
 //!
 //! **Speed:** [`SeparableGaussian`] (the paper's basis, 132 Gaussians per
 //! control sample) detects evenly spaced means at construction and evaluates
@@ -33,6 +36,7 @@ mod error;
 mod law;
 mod net;
 mod simd;
+mod step;
 
 pub use basis::{AnyBasis, Basis, JointGaussian, SeparableGaussian};
 pub use error::RbfError;

@@ -3,7 +3,9 @@
 //! sigma-modification with scalar and diagonal `eta`, projection, dead zone,
 //! `AnyLaw` and a law that keeps the default), for contiguous, padded
 //! (owned `Mat`) and strided (row-major) views; and the output is
-//! `Theta^T Y` (eq. 19) to rounding.
+//! `Theta^T Y` (eq. 19) to rounding. Likewise `output_and_step` (output, then
+//! the forward-Euler step `Theta += Ts * rate` and `project`) equals
+//! `output_and_rate`, the element-wise update and `project`, bit for bit.
 
 use faer::{Mat, MatMut, MatRef};
 use proptest::prelude::*;
@@ -86,7 +88,76 @@ fn fused_all(
     res
 }
 
+/// Forward-Euler step by separate calls: (output, stepped weights column-major).
+fn stepped_separately(
+    law: &impl LearningLaw,
+    y: &[f64],
+    e: &[f64],
+    th: &[f64],
+    ts: f64,
+) -> (Vec<f64>, Vec<f64>) {
+    let (n, m) = (y.len(), e.len());
+    let (o, r) = separate(law, y, e, th);
+    let mut w: Vec<f64> = th.iter().zip(&r).map(|(&t, &r)| t + ts * r).collect();
+    law.project(MatMut::from_column_major_slice_mut(&mut w, n, m));
+    (o, w)
+}
+
+/// `output_and_step` through the three kinds of views, column-major results.
+fn stepped_all(
+    law: &impl LearningLaw,
+    y: &[f64],
+    e: &[f64],
+    th: &[f64],
+    ts: f64,
+) -> Vec<(Vec<f64>, Vec<f64>)> {
+    let (n, m) = (y.len(), e.len());
+    let mut res = Vec::new();
+    let mut w = th.to_vec();
+    let mut o = vec![f64::NAN; m];
+    let mut scratch = vec![f64::NAN; n * m];
+    law.output_and_step(
+        y,
+        e,
+        ts,
+        MatMut::from_column_major_slice_mut(&mut w, n, m),
+        &mut o,
+        MatMut::from_column_major_slice_mut(&mut scratch, n, m),
+    );
+    res.push((o, w));
+    let mut wm = Mat::from_fn(n, m, |i, j| th[j * n + i]);
+    let mut sm = Mat::from_fn(n, m, |_, _| f64::NAN);
+    let mut o = vec![f64::NAN; m];
+    law.output_and_step(y, e, ts, wm.as_mut(), &mut o, sm.as_mut());
+    res.push((o, (0..n * m).map(|k| wm[(k % n, k / n)]).collect()));
+    let mut w_rm = vec![0.0; n * m];
+    for j in 0..m {
+        for i in 0..n {
+            w_rm[i * m + j] = th[j * n + i];
+        }
+    }
+    let mut s_rm = vec![f64::NAN; n * m];
+    let mut o = vec![f64::NAN; m];
+    law.output_and_step(
+        y,
+        e,
+        ts,
+        MatMut::from_row_major_slice_mut(&mut w_rm, n, m),
+        &mut o,
+        MatMut::from_row_major_slice_mut(&mut s_rm, n, m),
+    );
+    res.push((o, (0..n * m).map(|k| w_rm[(k % n) * m + k / n]).collect()));
+    res
+}
+
 fn check(law: &impl LearningLaw, y: &[f64], e: &[f64], th: &[f64]) -> Result<(), TestCaseError> {
+    for ts in [1e-4, 0.3] {
+        let (o, w) = stepped_separately(law, y, e, th, ts);
+        for (fo, fw) in stepped_all(law, y, e, th, ts) {
+            prop_assert_eq!(bits(&fo), bits(&o));
+            prop_assert_eq!(bits(&fw), bits(&w));
+        }
+    }
     let (o, r) = separate(law, y, e, th);
     for (fo, fr) in fused_all(law, y, e, th) {
         prop_assert_eq!(bits(&fo), bits(&o));
@@ -160,6 +231,10 @@ fn comparison_detects_a_changed_output() {
     th2[2] += 1e-3;
     let f = fused_all(&law, &y, &e, &th2);
     assert_ne!(bits(&f[0].0), bits(&o));
+    // The stepped weights see a changed step.
+    let (_, w) = stepped_separately(&law, &y, &e, &th, 1e-3);
+    let s = stepped_all(&law, &y, &e, &th, 1e-3 * (1.0 + 1e-9));
+    assert_ne!(bits(&s[0].1), bits(&w));
     // Paper-sized golden: Theta^T Y by hand, 0.1*0.5 - 0.2*0.25 + 0.3*1 = 0.3.
     assert!((o[0] - 0.3).abs() < 1e-15);
 }

@@ -133,6 +133,27 @@ fn parts(c: &mut Criterion) {
             )
         })
     });
+    let mut stepped = state.clone();
+    c.bench_function("part/paper_controller_evaluate_and_step", |b| {
+        b.iter(|| {
+            ctrl.evaluate_and_step(
+                1.0,
+                Measurement {
+                    q: black_box(&qm),
+                    qd: &qdm,
+                },
+                Reference {
+                    q: &q,
+                    qd: &qd,
+                    qdd: &qdd,
+                },
+                1e-4,
+                &mut stepped,
+                &mut u,
+                &mut rate,
+            )
+        })
+    });
     let mut sums = vec![adaptive_ctrl::AdaptiveSummary::default(); ctrl.n_summaries()];
     c.bench_function("part/paper_controller_summarize", |b| {
         b.iter(|| ctrl.summarize(black_box(&state), &mut sums))

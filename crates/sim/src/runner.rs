@@ -10,12 +10,17 @@
 //! 4. `controller.evaluate` -> `u_k` and the adaptive-state rate; saturate `u_k`;
 //! 5. check `u_k` and, when the recorder wants them for this sample
 //!    ([`Recorder::wants_summaries`]), the adaptive summaries (of the state
-//!    that produced `u_k`); a non-finite weight or gain always shows in `u_k`,
-//!    since every Gaussian is positive;
+//!    that produced `u_k`, taken before step 4); a non-finite weight or gain
+//!    always shows in `u_k`, since every Gaussian is positive;
 //! 6. record the sample (summaries *before* the update);
 //! 7. `state += Ts * rate` (forward Euler), `controller.project_state(state)`;
 //! 8. integrate the plant over `[t_k, t_k + Ts]` with `u_k` held: `substeps`
 //!    steps of `Ts / substeps` of the chosen integrator.
+//!
+//! Steps 4 and 7 are one call, [`Controller::evaluate_and_step`], which the
+//! NN controller fuses into a single pass over its weights (same bits as the
+//! two steps apart). So when sample `k` diverges at step 5, the adaptive
+//! state in the outcome is the one after sample `k`'s update.
 //!
 //! After `k = N - 1` the plant is at `t_N = N Ts`; its state and the final
 //! summaries (of the state after the last update) are checked once more.
@@ -421,23 +426,7 @@ where
         // 3. reference.
         self.trajectory
             .sample(t, &mut b.q_d, &mut b.qd_d, &mut b.qdd_d, &mut b.p_d)?;
-        // 4. control: the torque goes straight into the plant's held input.
-        let plant = self.ode.plant();
-        let u = &mut self.ode.u;
-        self.controller.evaluate(
-            t,
-            meas,
-            Reference {
-                q: &b.q_d,
-                qd: &b.qd_d,
-                qdd: &b.qdd_d,
-            },
-            &self.state,
-            u,
-            &mut self.rate,
-        );
-        plant.saturate(u);
-        // 5. torque and adaptive state.
+        // Summaries of the state that produces u_k, taken before the update.
         let summaries: &[AdaptiveSummary] =
             if self.record_summaries && recorder.wants_summaries(k, self.cfg.n_samples) {
                 self.controller.summarize(&self.state, &mut b.summaries);
@@ -445,6 +434,26 @@ where
             } else {
                 &[]
             };
+        // 4 and 7. control: the torque goes straight into the plant's held
+        // input; the adaptive state takes its forward-Euler step (and
+        // projection) in the same call, bit-identical to evaluate + update.
+        let plant = self.ode.plant();
+        let u = &mut self.ode.u;
+        self.controller.evaluate_and_step(
+            t,
+            meas,
+            Reference {
+                q: &b.q_d,
+                qd: &b.qd_d,
+                qdd: &b.qdd_d,
+            },
+            self.cfg.ts,
+            &mut self.state,
+            u,
+            &mut self.rate,
+        );
+        plant.saturate(u);
+        // 5. torque and adaptive state.
         if let Some(r) = check_vec("u", u, limit).or_else(|| check_summaries(summaries, limit)) {
             return Ok(self.diverge(t, r));
         }
@@ -465,13 +474,8 @@ where
             summaries,
         })?;
         self.samples_run += 1;
-        // 7. adaptive state, forward Euler.
-        let ts = self.cfg.ts;
-        for (s, &r) in self.state.iter_mut().zip(&self.rate) {
-            *s += ts * r;
-        }
-        self.controller.project_state(&mut self.state);
         // 8. plant, u_k held (already in `self.ode.u`).
+        let ts = self.cfg.ts;
         let substeps = self.cfg.substeps;
         if substeps == 1 {
             self.ode.begin_step(t);

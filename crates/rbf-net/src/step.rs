@@ -1,0 +1,299 @@
+//! The fused sampled-data pass: network output, weight rate and one forward
+//! Euler step of the weights, reading and writing each weight once.
+//!
+//! For column `j` and basis function `i` (old weight `t = Theta_ij`):
+//!
+//! ```text
+//! out_j  += t * y_i                        (four accumulators, as `dot`)
+//! r       = eta_i * (y_i e_j - c * t)      (or eta_i * (y_i e_j) without leakage)
+//! Theta_ij = t + ts * r
+//! ```
+//!
+//! exactly the operations, in exactly the order, of `network_output`, the
+//! law's `weight_rate` and the element-wise Euler update `w += ts * r`, so the
+//! result has the same bits as those three separate passes. The AVX version
+//! (chosen at run time) performs the same IEEE operations four lanes at a
+//! time (lane `l` is accumulator `l`; no fused multiply-add).
+
+use crate::law::LearningRate;
+
+/// The rate of one weight: `eta_i * (y_i e_j - c t)` (leakage) or
+/// `eta_i * (y_i e_j)`.
+#[derive(Clone, Copy)]
+pub(crate) enum RateForm<'a> {
+    /// Scalar `eta`, leakage `c`.
+    ScalarLeak { h: f64, c: f64 },
+    /// Scalar `eta`, no leakage.
+    Scalar { h: f64 },
+    /// Diagonal `eta`, leakage `c`.
+    DiagLeak { d: &'a [f64], c: f64 },
+    /// Diagonal `eta`, no leakage.
+    Diag { d: &'a [f64] },
+}
+
+impl<'a> RateForm<'a> {
+    pub(crate) fn new(eta: &'a LearningRate, c: Option<f64>) -> Self {
+        match (eta, c) {
+            (LearningRate::Scalar(h), Some(c)) => RateForm::ScalarLeak { h: *h, c },
+            (LearningRate::Scalar(h), None) => RateForm::Scalar { h: *h },
+            (LearningRate::Diagonal(d), Some(c)) => RateForm::DiagLeak { d, c },
+            (LearningRate::Diagonal(d), None) => RateForm::Diag { d },
+        }
+    }
+}
+
+/// One column, portable: returns `sum_i t_i y_i` (association of `dot`) and
+/// replaces each `t_i` by `t_i + ts * rate(i, y_i, t_i)`.
+#[inline(always)]
+fn step_col(y: &[f64], th: &mut [f64], ts: f64, rate: impl Fn(usize, f64, f64) -> f64) -> f64 {
+    let n = y.len();
+    let (y, th) = (&y[..n], &mut th[..n]);
+    let n4 = n / 4 * 4;
+    let (y4, yr) = y.split_at(n4);
+    let (t4, tr) = th.split_at_mut(n4);
+    let mut s = [0.0f64; 4];
+    for (k, (yc, tc)) in y4.chunks_exact(4).zip(t4.chunks_exact_mut(4)).enumerate() {
+        for l in 0..4 {
+            let t = tc[l];
+            s[l] += t * yc[l];
+            tc[l] = t + ts * rate(4 * k + l, yc[l], t);
+        }
+    }
+    let mut tail = 0.0;
+    for (k, (&yi, ti)) in yr.iter().zip(tr.iter_mut()).enumerate() {
+        let t = *ti;
+        tail += t * yi;
+        *ti = t + ts * rate(n4 + k, yi, t);
+    }
+    ((s[0] + s[1]) + (s[2] + s[3])) + tail
+}
+
+/// The portable pass over a dense column-major `n x m` weight slice.
+fn step_dense_portable(
+    form: RateForm<'_>,
+    y: &[f64],
+    e_f: &[f64],
+    ts: f64,
+    w: &mut [f64],
+    out_output: &mut [f64],
+) {
+    let n = y.len();
+    for ((&ej, r), th) in e_f
+        .iter()
+        .zip(out_output.iter_mut())
+        .zip(w.chunks_exact_mut(n))
+    {
+        *r = match form {
+            RateForm::ScalarLeak { h, c } => step_col(y, th, ts, |_, yi, t| h * (yi * ej - c * t)),
+            RateForm::Scalar { h } => step_col(y, th, ts, |_, yi, _| h * (yi * ej)),
+            RateForm::DiagLeak { d, c } => {
+                let d = &d[..n];
+                step_col(y, th, ts, |i, yi, t| d[i] * (yi * ej - c * t))
+            }
+            RateForm::Diag { d } => {
+                let d = &d[..n];
+                step_col(y, th, ts, |i, yi, _| d[i] * (yi * ej))
+            }
+        };
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod avx {
+    use core::arch::x86_64::{
+        _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_setzero_pd,
+        _mm256_storeu_pd, _mm256_sub_pd,
+    };
+
+    use super::RateForm;
+
+    /// One column with AVX; see [`super::step_col`] (same operations, lane
+    /// `l` of `acc` is accumulator `l`).
+    ///
+    /// # Safety
+    /// The CPU must support AVX; `th.len() >= y.len()`, and for a diagonal
+    /// form `d.len() >= y.len()`.
+    #[target_feature(enable = "avx")]
+    #[inline]
+    unsafe fn col<const DIAG: bool, const LEAK: bool>(
+        h: f64,
+        d: &[f64],
+        c: f64,
+        ej: f64,
+        ts: f64,
+        y: &[f64],
+        th: &mut [f64],
+    ) -> f64 {
+        let n = y.len();
+        debug_assert!(th.len() >= n && (!DIAG || d.len() >= n));
+        let n4 = n / 4 * 4;
+        let (yp, tp, dp) = (y.as_ptr(), th.as_mut_ptr(), d.as_ptr());
+        let (hv, cv, ev, tsv) = (
+            _mm256_set1_pd(h),
+            _mm256_set1_pd(c),
+            _mm256_set1_pd(ej),
+            _mm256_set1_pd(ts),
+        );
+        let mut acc = _mm256_setzero_pd();
+        let mut i = 0;
+        while i < n4 {
+            // SAFETY: i + 4 <= n4 <= n <= len of y, th (and d when DIAG).
+            let (yv, tv) = unsafe { (_mm256_loadu_pd(yp.add(i)), _mm256_loadu_pd(tp.add(i))) };
+            acc = _mm256_add_pd(acc, _mm256_mul_pd(tv, yv));
+            let inner = if LEAK {
+                _mm256_sub_pd(_mm256_mul_pd(yv, ev), _mm256_mul_pd(cv, tv))
+            } else {
+                _mm256_mul_pd(yv, ev)
+            };
+            // SAFETY: as above.
+            let eta = if DIAG {
+                unsafe { _mm256_loadu_pd(dp.add(i)) }
+            } else {
+                hv
+            };
+            let r = _mm256_mul_pd(eta, inner);
+            // SAFETY: as above; `th` is borrowed mutably.
+            unsafe { _mm256_storeu_pd(tp.add(i), _mm256_add_pd(tv, _mm256_mul_pd(tsv, r))) };
+            i += 4;
+        }
+        let mut s = [0.0f64; 4];
+        // SAFETY: `s` holds four f64.
+        unsafe { _mm256_storeu_pd(s.as_mut_ptr(), acc) };
+        let mut tail = 0.0;
+        for i in n4..n {
+            let (yi, t) = (y[i], th[i]);
+            tail += t * yi;
+            let eta = if DIAG { d[i] } else { h };
+            let inner = if LEAK { yi * ej - c * t } else { yi * ej };
+            th[i] = t + ts * (eta * inner);
+        }
+        ((s[0] + s[1]) + (s[2] + s[3])) + tail
+    }
+
+    /// [`super::step_dense_portable`] with AVX.
+    ///
+    /// # Safety
+    /// The CPU must support AVX; `w.len() == y.len() * e_f.len()`, a
+    /// diagonal rate has `y.len()` entries.
+    #[target_feature(enable = "avx")]
+    pub(super) unsafe fn step_dense(
+        form: RateForm<'_>,
+        y: &[f64],
+        e_f: &[f64],
+        ts: f64,
+        w: &mut [f64],
+        out_output: &mut [f64],
+    ) {
+        let n = y.len();
+        for ((&ej, r), th) in e_f
+            .iter()
+            .zip(out_output.iter_mut())
+            .zip(w.chunks_exact_mut(n))
+        {
+            // SAFETY: AVX is available (caller); every column has n entries
+            // and a diagonal has n entries (caller).
+            *r = unsafe {
+                match form {
+                    RateForm::ScalarLeak { h, c } => col::<false, true>(h, &[], c, ej, ts, y, th),
+                    RateForm::Scalar { h } => col::<false, false>(h, &[], 0.0, ej, ts, y, th),
+                    RateForm::DiagLeak { d, c } => col::<true, true>(0.0, d, c, ej, ts, y, th),
+                    RateForm::Diag { d } => col::<true, false>(0.0, d, 0.0, ej, ts, y, th),
+                }
+            };
+        }
+    }
+}
+
+/// The fused pass over a dense column-major weight slice `w` (`n x m`,
+/// `n = y.len()`, `m = e_f.len()`), AVX when the CPU has it. Same bits either
+/// way.
+pub(crate) fn step_dense(
+    form: RateForm<'_>,
+    y: &[f64],
+    e_f: &[f64],
+    ts: f64,
+    w: &mut [f64],
+    out_output: &mut [f64],
+) {
+    let n = y.len();
+    assert_eq!(w.len(), n * e_f.len());
+    assert_eq!(out_output.len(), e_f.len());
+    if let RateForm::DiagLeak { d, .. } | RateForm::Diag { d } = form {
+        assert_eq!(d.len(), n);
+    }
+    if n == 0 {
+        out_output.fill(0.0);
+        return;
+    }
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: AVX is available (checked just above); the lengths were
+            // asserted above.
+            unsafe { avx::step_dense(form, y, e_f, ts, w, out_output) };
+            return;
+        }
+    }
+    step_dense_portable(form, y, e_f, ts, w, out_output);
+}
+
+#[cfg(test)]
+mod tests {
+    //! The AVX pass and the portable pass give the same bits, and both equal
+    //! output + rate + Euler done separately.
+    use super::*;
+
+    fn lcg(seed: &mut u64) -> f64 {
+        *seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    }
+
+    #[test]
+    fn avx_portable_and_separate_passes_agree_bitwise() {
+        let mut seed = 7;
+        for n in [1usize, 3, 4, 5, 11, 44, 88, 91] {
+            for m in [1usize, 2, 3] {
+                let y: Vec<f64> = (0..n).map(|_| lcg(&mut seed).abs()).collect();
+                let e: Vec<f64> = (0..m).map(|_| 3.0 * lcg(&mut seed)).collect();
+                let w0: Vec<f64> = (0..n * m).map(|_| 10.0 * lcg(&mut seed)).collect();
+                let d: Vec<f64> = (0..n).map(|_| 0.1 + lcg(&mut seed).abs()).collect();
+                let etas = [LearningRate::Scalar(0.109), LearningRate::Diagonal(d)];
+                for eta in &etas {
+                    for c in [None, Some(0.37)] {
+                        let ts = 1e-4;
+                        let form = RateForm::new(eta, c);
+                        // Separate: output, rate, Euler.
+                        let mut out_ref = vec![0.0; m];
+                        let mut w_ref = w0.clone();
+                        for j in 0..m {
+                            let col = &w0[j * n..(j + 1) * n];
+                            out_ref[j] = crate::net::dot(col, &y);
+                            for i in 0..n {
+                                let t = col[i];
+                                let inner = match c {
+                                    Some(c) => y[i] * e[j] - c * t,
+                                    None => y[i] * e[j],
+                                };
+                                let r = eta.get(i) * inner;
+                                w_ref[j * n + i] = t + ts * r;
+                            }
+                        }
+                        let mut out_p = vec![0.0; m];
+                        let mut w_p = w0.clone();
+                        step_dense_portable(form, &y, &e, ts, &mut w_p, &mut out_p);
+                        let mut out_f = vec![0.0; m];
+                        let mut w_f = w0.clone();
+                        step_dense(form, &y, &e, ts, &mut w_f, &mut out_f);
+                        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                        assert_eq!(bits(&out_p), bits(&out_ref), "output n={n} m={m}");
+                        assert_eq!(bits(&w_p), bits(&w_ref), "weights n={n} m={m}");
+                        assert_eq!(bits(&out_f), bits(&out_ref), "output n={n} m={m}");
+                        assert_eq!(bits(&w_f), bits(&w_ref), "weights n={n} m={m}");
+                    }
+                }
+            }
+        }
+    }
+}
