@@ -102,6 +102,8 @@ pub struct CylindricalRobot {
     m_r_l: f64,
     /// `(M_m, M_M)`.
     bounds: (f64, f64),
+    /// `min_gamma I(gamma) = m_B r_B^2/2 + m_R L^2/12`.
+    inertia_min: f64,
 }
 
 impl CylindricalRobot {
@@ -164,6 +166,7 @@ impl CylindricalRobot {
             inertia_const,
             m_r_l,
             bounds: (lower, upper),
+            inertia_min,
         })
     }
 
@@ -303,6 +306,12 @@ impl RobotDynamics for CylindricalRobot {
     #[inline]
     fn mass_bounds(&self) -> (f64, f64) {
         self.bounds
+    }
+
+    /// `[m_R, m_B r_B^2/2 + m_R L^2/12, m_R]`: `M` is diagonal, and `I` is
+    /// smallest at `gamma = L/2`.
+    fn mass_diagonal_lower_bounds(&self, out: &mut [f64]) {
+        out.copy_from_slice(&[self.params.m_r, self.inertia_min, self.params.m_r]);
     }
 
     /// Closed form: `qdd = [(u_0 - h_0)/m_R, (u_1 - h_1)/I(gamma), (u_2 - m_R g)/m_R]`

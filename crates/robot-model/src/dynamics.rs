@@ -117,6 +117,16 @@ pub trait RobotDynamics {
     /// Documented bounds `(M_m, M_M)` on the eigenvalues of `M(q)` over all
     /// configurations the robot admits (paper Prop. I).
     fn mass_bounds(&self) -> (f64, f64);
+    /// Lower bounds `M_min,i <= M_ii(q)` on the diagonal of the mass matrix
+    /// over the same configurations, one per joint (kg or kg m^2), written
+    /// into `out` (length `dof`): the smallest inertia joint `i` shows with
+    /// the other joints held. The sampled-data stability check
+    /// `Ts K_i / M_min,i < 2` uses them. Default: the eigenvalue bound
+    /// `mass_bounds().0` for every joint (valid, since
+    /// `M_ii >= lambda_min(M)`), which robots with closed forms sharpen.
+    fn mass_diagonal_lower_bounds(&self, out: &mut [f64]) {
+        out.fill(self.mass_bounds().0);
+    }
     /// Forward dynamics: `qdd = M^-1 (u - h - G - F)`. The default goes
     /// through the workspace's Cholesky factorization; robots with a closed
     /// form override it. Does not allocate.

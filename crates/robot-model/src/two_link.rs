@@ -112,6 +112,8 @@ pub struct TwoLinkPlanar {
     /// `g m_2 lc_2`.
     g2: f64,
     bounds: (f64, f64),
+    /// `min(M_11)` over `cos q2 in [-1, 1]`: `alpha - 2 |beta|`.
+    m11_min: f64,
 }
 
 /// Eigenvalues `(lambda_min, lambda_max)` of `[[a, b], [b, d]]`, with the
@@ -197,6 +199,7 @@ impl TwoLinkPlanar {
             g1: g * (m1 * lc1 + m2 * l1),
             g2: g * m2 * lc2,
             bounds: (lower, upper),
+            m11_min: (alpha + 2.0 * beta).min(alpha - 2.0 * beta),
         })
     }
 
@@ -301,6 +304,12 @@ impl RobotDynamics for TwoLinkPlanar {
     #[inline]
     fn mass_bounds(&self) -> (f64, f64) {
         self.bounds
+    }
+
+    /// `[alpha - 2 |beta|, delta]`: `M_11 = alpha + 2 beta cos q2` is smallest
+    /// at `cos q2 = -1` (beta >= 0), `M_22 = delta` is constant.
+    fn mass_diagonal_lower_bounds(&self, out: &mut [f64]) {
+        out.copy_from_slice(&[self.m11_min, self.delta]);
     }
 }
 

@@ -50,6 +50,16 @@ fn mass_bounds_are_the_documented_ones() {
 }
 
 #[test]
+fn diagonal_mass_bounds_are_the_documented_ones() {
+    // [m_R, I(L/2), m_R] = [1, 0.01 + 1/48, 1] (PAPER_SCENARIO.md values).
+    let mut d = [0.0; 3];
+    paper_robot().mass_diagonal_lower_bounds(&mut d);
+    assert_eq!(d[0], 1.0);
+    assert!(close(d[1], 0.01 + 1.0 / 48.0, 1e-14), "{}", d[1]);
+    assert_eq!(d[2], 1.0);
+}
+
+#[test]
 fn coriolis_and_gravity_at_a_hand_point() {
     // gamma = 0.3, gammad = 1, psid = 2:
     // h_0 = (0.5*0.5 - 0.3) * 4 = -0.2, h_1 = (0.6 - 0.5) * 1 * 2 = 0.2, h_2 = 0.

@@ -1,6 +1,9 @@
 //! Laws checked, for both robots over bounded random states and random valid
 //! parameters: paper Prop. I (M(q) is symmetric positive definite with every
-//! eigenvalue inside the documented `mass_bounds()`), paper Prop. II
+//! eigenvalue inside the documented `mass_bounds()`, every diagonal entry
+//! `M_ii` at least `mass_diagonal_lower_bounds()[i]`, which is itself at least
+//! the eigenvalue bound, and attained: the cylindrical swing at `gamma = L/2`,
+//! the two-link shoulder at `q2 = pi`), paper Prop. II
 //! (`Mdot - 2C` is skew-symmetric, with `Mdot` from central finite
 //! differences of `M` along `q(t) = q + t qd`), and `C(q, qd) qd = h(q, qd)`.
 //! Eigenvalues come from faer's self-adjoint eigensolver, independent of the
@@ -29,6 +32,25 @@ fn check_prop_one<R: RobotDynamics>(robot: &R, q: &[f64]) -> Result<(), TestCase
         .expect("eigensolver converges");
     let (lo, hi) = robot.mass_bounds();
     prop_assert!(lo > 0.0 && lo <= hi, "bounds ({}, {})", lo, hi);
+    let mut diag = vec![0.0; n];
+    robot.mass_diagonal_lower_bounds(&mut diag);
+    for i in 0..n {
+        prop_assert!(
+            diag[i] >= lo * (1.0 - 1e-12),
+            "M_min,{} = {} below M_m",
+            i,
+            diag[i]
+        );
+        prop_assert!(
+            m[(i, i)] >= diag[i] * (1.0 - 1e-12),
+            "M_{}{} = {} below M_min,{} = {}",
+            i,
+            i,
+            m[(i, i)],
+            i,
+            diag[i]
+        );
+    }
     for &e in &eig {
         prop_assert!(e > 0.0, "eigenvalue {} not positive", e);
         prop_assert!(
@@ -156,5 +178,36 @@ fn bounds_are_attained() {
             (e_hi - hi).abs() <= 1e-12 * hi,
             "{mass_model:?}: {e_hi} vs {hi}"
         );
+    }
+}
+
+/// The diagonal bounds are tight: attained where the closed forms say.
+#[test]
+fn diagonal_bounds_are_attained() {
+    let cyl = CylindricalRobot::new(CylindricalParams::paper()).unwrap();
+    let mut d = [0.0; 3];
+    cyl.mass_diagonal_lower_bounds(&mut d);
+    let l = CylindricalParams::paper().l;
+    let m = mass(&cyl, &[0.5 * l, 0.3, 0.0]);
+    for i in 0..3 {
+        assert!((m[(i, i)] - d[i]).abs() <= 1e-15 * d[i], "joint {i}");
+    }
+    for model in [LinkMassModel::PointMass, LinkMassModel::UniformRod] {
+        let p = TwoLinkParams {
+            mass_model: model,
+            ..TwoLinkParams::default()
+        };
+        let arm = TwoLinkPlanar::new(p, Elbow::Up).unwrap();
+        let mut d = [0.0; 2];
+        arm.mass_diagonal_lower_bounds(&mut d);
+        let m = mass(&arm, &[0.4, std::f64::consts::PI]);
+        for i in 0..2 {
+            assert!(
+                (m[(i, i)] - d[i]).abs() <= 1e-12 * d[i],
+                "joint {i}: {} vs {}",
+                m[(i, i)],
+                d[i]
+            );
+        }
     }
 }

@@ -96,6 +96,9 @@ impl RobotDynamics for AnyRobot {
     fn mass_bounds(&self) -> (f64, f64) {
         dispatch!(self, r => r.mass_bounds())
     }
+    fn mass_diagonal_lower_bounds(&self, out: &mut [f64]) {
+        dispatch!(self, r => r.mass_diagonal_lower_bounds(out))
+    }
     #[inline]
     fn forward_dynamics(
         &self,

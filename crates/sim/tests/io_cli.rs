@@ -219,11 +219,12 @@ fn bad_usage_and_invalid_scenarios_exit_2() {
         assert_eq!(code(&o), 2, "{args:?}: {}", stderr(&o));
         assert!(!stderr(&o).is_empty(), "{args:?} explains itself");
     }
-    // The message names the field and the bound.
+    // The message names the field (the swing gain: the joint with the
+    // smallest inertia) and the bound.
     let o = sim(&d, &["run", "paper", "--set", "sim.ts=1e-3"]);
     let err = stderr(&o);
     assert!(
-        err.contains("controller.nn1.k[0]") && err.contains("sim.ts"),
+        err.contains("controller.nn1.k[1]") && err.contains("sim.ts"),
         "{err}"
     );
     assert!(

@@ -432,11 +432,14 @@ fn every_error_variant() {
         build_err(&two, &["robot.l1=0.5", "robot.l2=0.5"]),
         ScenarioError::BadReference { .. }
     ));
-    // UnstableSampling: at 1 kHz, Ts K / M_min = 1e-3 * 100 / I_min with
-    // I_min = m_B r_B^2 / 2 + m_R L^2 / 12 = 0.01 + 1/48 (PAPER_SCENARIO.md).
+    // UnstableSampling: at 1 kHz, Ts K / M_min,1 = 1e-3 * 100 / I_min for the
+    // swing joint (gamma, psi, z = joints 0, 1, 2), with
+    // I_min = m_B r_B^2 / 2 + m_R L^2 / 12 = 0.01 + 1/48 (PAPER_SCENARIO.md);
+    // the reach and stroke joints see m_R = 1 kg: 1e-3 * 100 / 1 = 0.1 < 2.
     match build_err(&p, &["sim.ts=1e-3"]) {
         ScenarioError::UnstableSampling {
             field,
+            joint,
             k,
             ts,
             m_min,
@@ -445,7 +448,8 @@ fn every_error_variant() {
             max_k,
         } => {
             let i_min = 0.01 + 1.0 / 48.0;
-            assert_eq!(field, "controller.nn1.k[0]");
+            assert_eq!(field, "controller.nn1.k[1]");
+            assert_eq!(joint, 1);
             assert_eq!((k, ts), (100.0, 1e-3));
             assert!((m_min - i_min).abs() < 1e-15);
             assert!((ratio - 0.1 / i_min).abs() < 1e-12);

@@ -106,10 +106,16 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
 
 /// A tick label for `v` on an axis spanning `[lo, hi]`: as many decimals as
 /// the tick spacing needs (so neighbouring labels differ), scientific
-/// notation for tiny or huge magnitudes, trailing zeros trimmed.
+/// notation for tiny or huge magnitudes, trailing zeros trimmed. A value that
+/// is zero up to the rounding of the tick positions (below `1e-9` of the
+/// span, e.g. `-6.8e-21` on a `[-0.2, 0.2]` axis) is labelled `0`.
 fn tick_on(v: f64, lo: f64, hi: f64) -> String {
-    if v == 0.0 || !v.is_finite() {
-        return if v == 0.0 { "0".into() } else { format!("{v}") };
+    if v == 0.0 || !v.is_finite() || v.abs() <= 1e-9 * (hi - lo).abs() {
+        return if v.is_finite() {
+            "0".into()
+        } else {
+            format!("{v}")
+        };
     }
     let step = ((hi - lo).abs() / 6.0).max(f64::MIN_POSITIVE);
     let mag = lo.abs().max(hi.abs()).max(v.abs());
@@ -639,6 +645,15 @@ mod tests {
                 assert_ne!(w[0], w[1], "{lo}..{hi}: {labels:?}");
             }
         }
+    }
+
+    #[test]
+    fn rounding_residue_at_zero_is_labelled_zero() {
+        assert_eq!(tick_on(-6.8e-21, -0.2, 0.2), "0");
+        assert_eq!(tick_on(3e-17, -1.0, 2.0), "0");
+        // A genuine small tick on a small axis keeps its value.
+        assert_ne!(tick_on(1e-8, 0.0, 5e-8), "0");
+        assert_ne!(tick_on(0.05, -0.2, 0.2), "0");
     }
 
     #[test]

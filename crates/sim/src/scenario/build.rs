@@ -779,6 +779,8 @@ struct PartGains {
     path: String,
     k_spec: PerJoint,
     k: Vec<f64>,
+    /// The joint of each gain.
+    joints: Vec<usize>,
 }
 
 fn make_controller(
@@ -858,6 +860,7 @@ fn make_controller(
             path: format!("{path}.k"),
             k_spec: p.k.clone(),
             k,
+            joints: p.joints.clone(),
         });
     }
     if let Some(j) = owner.iter().position(Option::is_none) {
@@ -1081,13 +1084,20 @@ pub(super) fn resolve(s: &Scenario) -> Result<Scenario, ScenarioError> {
     Ok(r)
 }
 
-/// Smallest lower mass bound over every robot the plant may use.
-fn m_min(plant: &Plant<AnyRobot>) -> f64 {
-    let m = plant.robot().mass_bounds().0;
-    match &plant.effects().payload {
-        Some(p) => m.min(p.robot.mass_bounds().0),
-        None => m,
+/// Per-joint lower bounds `M_min,i` of the mass matrix diagonal over every
+/// robot the plant may use (the payload robot too).
+fn m_min_diag(plant: &Plant<AnyRobot>) -> Vec<f64> {
+    let dof = plant.robot().dof();
+    let mut m = vec![0.0; dof];
+    plant.robot().mass_diagonal_lower_bounds(&mut m);
+    if let Some(p) = &plant.effects().payload {
+        let mut mp = vec![0.0; dof];
+        p.robot.mass_diagonal_lower_bounds(&mut mp);
+        for (a, b) in m.iter_mut().zip(mp) {
+            *a = a.min(b);
+        }
     }
+    m
 }
 
 /// A name must be usable as one folder name: `[A-Za-z0-9_.-]`, not starting
@@ -1156,15 +1166,17 @@ pub(super) fn build(s: &Scenario) -> Result<Built, ScenarioError> {
     check_len("qd0", dof, qd0.len())?;
     each("qd0", &qd0, finite)?;
 
-    // The sampled-data stability bound Ts K_i / M_min < 2.
+    // The sampled-data stability bound Ts K_i / M_min,i < 2, per joint.
     if sim.runner == RunnerSpec::Sampled && !sim.allow_unstable_sampling {
-        let m_min = m_min(&plant);
+        let m_min_diag = m_min_diag(&plant);
         for g in &gains {
-            for (i, &k) in g.k.iter().enumerate() {
+            for (i, (&k, &joint)) in g.k.iter().zip(&g.joints).enumerate() {
+                let m_min = m_min_diag[joint];
                 let ratio = ts * k / m_min;
                 if ratio >= 2.0 || ratio.is_nan() {
                     return Err(ScenarioError::UnstableSampling {
                         field: g.k_spec.entry_path(&g.path, i),
+                        joint,
                         k,
                         ts,
                         m_min,

@@ -201,20 +201,23 @@ pub enum ScenarioError {
         /// Why.
         reason: String,
     },
-    /// The sampled-data loop would be unstable: `Ts K_i / M_min >= 2`.
+    /// The sampled-data loop would be unstable: `Ts K_i / M_min,i >= 2`.
     #[error(
-        "`{field}` = {k} with `sim.ts` = {ts} s and M_min = {m_min}: Ts K / M_min = {ratio} >= 2, the sampled loop is unstable; use sim.ts < {max_ts} s or K < {max_k} (or set sim.allow_unstable_sampling = true)"
+        "`{field}` = {k} (joint {joint}) with `sim.ts` = {ts} s and M_min,{joint} = {m_min}: Ts K / M_min = {ratio} >= 2, the sampled loop is unstable; use sim.ts < {max_ts} s or K < {max_k} (or set sim.allow_unstable_sampling = true)"
     )]
     UnstableSampling {
         /// Dotted path of the gain (e.g. `controller.nn1.k[1]`).
         field: String,
+        /// The joint the gain acts on.
+        joint: usize,
         /// The gain `K_i`.
         k: f64,
         /// The sample period (s).
         ts: f64,
-        /// Lower bound of the mass matrix eigenvalues (kg or kg m^2).
+        /// Lower bound `M_min,i` of the joint's mass matrix diagonal entry
+        /// over all configurations (kg or kg m^2).
         m_min: f64,
-        /// `Ts K_i / M_min`.
+        /// `Ts K_i / M_min,i`.
         ratio: f64,
         /// Largest stable sample period for this gain, `2 M_min / K_i` (s).
         max_ts: f64,
