@@ -7,9 +7,6 @@
 //! see each other), the allocations made while enabled; a deliberate
 //! allocation shows that the counter can fail the test.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
 use faer::{MatMut, MatRef};
 use rbf_net::{
     AnyBasis, AnyLaw, Basis, DeadZone, EModification, Gradient, JointGaussian, LearningLaw,
@@ -17,57 +14,14 @@ use rbf_net::{
     network_output,
 };
 
-struct Counting;
-
-thread_local! {
-    static ON: Cell<bool> = const { Cell::new(false) };
-    static COUNT: Cell<usize> = const { Cell::new(0) };
-}
-
-fn note() {
-    if ON.with(Cell::get) {
-        COUNT.with(|c| c.set(c.get() + 1));
-    }
-}
-
-// SAFETY: forwards to the system allocator unchanged; only counts.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        note();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        note();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        note();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
+use alloc_count::count_allocs;
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
-
-/// Allocations made by `f` on this thread.
-fn allocations(f: impl FnOnce()) -> usize {
-    let before = COUNT.with(Cell::get);
-    ON.with(|on| on.set(true));
-    f();
-    ON.with(|on| on.set(false));
-    COUNT.with(Cell::get) - before
-}
+static GLOBAL: alloc_count::Counting = alloc_count::Counting;
 
 #[test]
 fn the_counter_can_fail() {
-    let n = allocations(|| {
+    let n = count_allocs(|| {
         let v: Vec<f64> = std::hint::black_box(vec![1.0; 16]);
         drop(v);
     });
@@ -93,7 +47,7 @@ fn basis_evaluation_does_not_allocate() {
         [0.0, 1.0, -1.0, 0.0, 1.0, -1.0, 0.0, 1.0],
         [7.0, -9.0, 1e300, f64::NAN, f64::INFINITY, -5.5, 5.5, 0.5],
     ];
-    let n = allocations(|| {
+    let n = count_allocs(|| {
         for x in &inputs {
             nn1.eval(x, &mut y88);
             nn1.eval_direct(x, &mut y88);
@@ -140,7 +94,7 @@ fn output_rates_and_projection_do_not_allocate() {
     let mut net = RbfNet::new(SeparableGaussian::paper(8), 2).unwrap();
     let x = [0.28, 0.78, -0.03, 0.06, 0.1, -0.35, 1.0, -1.0];
     let mut y2 = vec![0.0; 88];
-    let n = allocations(|| {
+    let n = count_allocs(|| {
         for e_f in [[0.013, -0.021], [1e-4, 0.0], [3.0, 4.0]] {
             network_output(MatRef::from_column_major_slice(&theta, 88, 2), &y, &mut out);
             let _ = frobenius_norm(MatRef::from_column_major_slice(&theta, 88, 2));

@@ -1,5 +1,5 @@
 //! Law checked: the hot paths never allocate. A counting global allocator
-//! (this test target only) counts allocations made by the current thread
+//! (crate `alloc-count`, installed in this test target) counts allocations made by the current thread
 //! while a measured closure runs; forward dynamics (closed form and the
 //! generic Cholesky path with a preallocated workspace), inverse dynamics
 //! (closed form and generic), mass_matrix, coriolis_matrix, coriolis,
@@ -12,55 +12,15 @@ use robot_model::{
     CylindricalParams, CylindricalRobot, DynamicsWorkspace, Elbow, Kinematics, RobotDynamics,
     TwoLinkPlanar, forward_dynamics_cholesky, inverse_dynamics_generic,
 };
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 
-struct Counting;
-
-thread_local! {
-    static COUNT: Cell<usize> = const { Cell::new(0) };
-}
-
-fn bump() {
-    // try_with: the thread-local may be gone during thread teardown.
-    let _ = COUNT.try_with(|c| c.set(c.get() + 1));
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        bump();
-        // SAFETY: forwarded unchanged to the system allocator.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        bump();
-        // SAFETY: forwarded unchanged to the system allocator.
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        bump();
-        // SAFETY: forwarded unchanged to the system allocator.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: forwarded unchanged to the system allocator.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
+use alloc_count::count_allocs;
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
-
-/// Allocations made by this thread while `f` runs.
-fn allocations(f: impl FnOnce()) -> usize {
-    let before = COUNT.with(Cell::get);
-    f();
-    COUNT.with(Cell::get) - before
-}
+static GLOBAL: alloc_count::Counting = alloc_count::Counting;
 
 #[test]
 fn the_counter_sees_allocations() {
-    let n = allocations(|| {
+    let n = count_allocs(|| {
         let v = std::hint::black_box(vec![1.0f64; 16]);
         drop(v);
     });
@@ -74,7 +34,7 @@ fn exercise_dynamics<R: RobotDynamics>(robot: &R, q: &[f64], qd: &[f64], u: &[f6
     let mut c = Mat::<f64>::zeros(n, n);
     let (mut a, mut b) = ([0.0f64; 3], [0.0f64; 3]);
     let (a, b) = (&mut a[..n], &mut b[..n]);
-    let count = allocations(|| {
+    let count = count_allocs(|| {
         for _ in 0..10 {
             robot.mass_matrix(q, m.as_mut());
             robot.coriolis_matrix(q, qd, c.as_mut());
@@ -99,7 +59,7 @@ fn exercise_kinematics<K: Kinematics>(robot: &K, q: &[f64], p_bad: &[f64]) {
     let mut p = [0.0f64; 3];
     let (mut qo, mut qdo, mut qddo) = ([0.0f64; 3], [0.0f64; 3], [0.0f64; 3]);
     let zeros = [0.1f64; 3];
-    let count = allocations(|| {
+    let count = count_allocs(|| {
         for _ in 0..10 {
             robot.forward_kinematics(q, &mut p[..m]);
             robot.jacobian(q, jac.as_mut());

@@ -1,11 +1,8 @@
 //! Law checked: after setup, one sample of the sampled-data loop (reference,
 //! paper controller, RK4 plant step, metrics recorder) and one sample of the
 //! continuous loop perform no heap allocation. A counting global allocator
-//! (this test target only) counts allocations made by this thread while the
+//! (crate `alloc-count`, installed in this test target) counts allocations made by this thread while the
 //! measured code runs; a deliberate allocation shows the counter works.
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 
 use adaptive_ctrl::paper::{PaperVariant, controller};
 use robot_model::{CylindricalParams, CylindricalRobot};
@@ -15,55 +12,10 @@ use sim::robot::AnyRobot;
 use sim::runner::{ContinuousLoop, LoopConfig, SampledLoop, StepResult};
 use sim::trajectory::{AnyTrajectory, paper_path};
 
-struct Counting;
-
-thread_local! {
-    static ON: Cell<bool> = const { Cell::new(false) };
-    static COUNT: Cell<u64> = const { Cell::new(0) };
-}
-
-fn bump() {
-    // `try_with`: the thread-locals may be gone during thread teardown.
-    let _ = ON.try_with(|on| {
-        if on.get() {
-            let _ = COUNT.try_with(|c| c.set(c.get() + 1));
-        }
-    });
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        bump();
-        // SAFETY: forwarded unchanged to the system allocator.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        bump();
-        // SAFETY: as above.
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        bump();
-        // SAFETY: as above.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: as above.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
+use alloc_count::count_allocs;
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
-
-/// Allocations made by `f` on this thread.
-fn count_allocs(f: impl FnOnce()) -> u64 {
-    COUNT.with(|c| c.set(0));
-    ON.with(|on| on.set(true));
-    f();
-    ON.with(|on| on.set(false));
-    COUNT.with(|c| c.get())
-}
+static GLOBAL: alloc_count::Counting = alloc_count::Counting;
 
 fn paper_setup() -> (Plant<AnyRobot>, AnyTrajectory) {
     let robot = CylindricalRobot::new(CylindricalParams::paper()).unwrap();

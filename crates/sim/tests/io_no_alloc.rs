@@ -1,12 +1,10 @@
 //! Law checked: once warmed up, the CSV time-series recorder writes a row
 //! (and skips a non-logged sample) without heap allocation, and so does one
 //! sample of the loop built from a scenario file (run-time chosen robot,
-//! basis and law). A counting global allocator (this test target only)
+//! basis and law). A counting global allocator (crate `alloc-count`, installed in this test target)
 //! counts allocations made by this thread while the measured code runs; a
 //! deliberate allocation shows the counter works.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::path::Path;
 
 use adaptive_ctrl::AdaptiveSummary;
@@ -16,53 +14,10 @@ use sim::registry;
 use sim::runner::SampledLoop;
 use sim::{Recorder, SampleRecord};
 
-struct Counting;
-
-thread_local! {
-    static ON: Cell<bool> = const { Cell::new(false) };
-    static COUNT: Cell<u64> = const { Cell::new(0) };
-}
-
-fn bump() {
-    let _ = ON.try_with(|on| {
-        if on.get() {
-            let _ = COUNT.try_with(|c| c.set(c.get() + 1));
-        }
-    });
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        bump();
-        // SAFETY: forwarded unchanged to the system allocator.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        bump();
-        // SAFETY: as above.
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        bump();
-        // SAFETY: as above.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: as above.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
+use alloc_count::count_allocs;
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn count_allocs(f: impl FnOnce()) -> u64 {
-    COUNT.with(|c| c.set(0));
-    ON.with(|on| on.set(true));
-    f();
-    ON.with(|on| on.set(false));
-    COUNT.with(|c| c.get())
-}
+static GLOBAL: alloc_count::Counting = alloc_count::Counting;
 
 #[test]
 fn counter_sees_a_deliberate_allocation() {
