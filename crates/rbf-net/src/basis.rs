@@ -498,8 +498,9 @@ struct InputBlock {
     uniform: Option<UniformGrid>,
     /// The lane path applies (see [`UniformGrid::lane_ready`]).
     lane: bool,
-    /// Copy of the uniform grid's `gtab` (lane path), empty otherwise.
-    gtab: Vec<f64>,
+    /// The uniform grid's `gtab` as rows of `BLOCK_MAX` (lane path: row `m`
+    /// holds `g_|j-m|`), empty otherwise.
+    gtab: Vec<[f64; BLOCK_MAX]>,
 }
 
 impl InputBlock {
@@ -514,7 +515,11 @@ impl InputBlock {
             .as_ref()
             .is_some_and(|ug| ug.lane_ready(means.len()));
         let gtab = match &uniform {
-            Some(ug) if lane => ug.gtab.clone(),
+            Some(ug) if lane => ug
+                .gtab
+                .chunks_exact(BLOCK_MAX)
+                .map(|r| r.try_into().expect("rows of BLOCK_MAX"))
+                .collect(),
             _ => Vec::new(),
         };
         InputBlock {
@@ -615,9 +620,8 @@ impl InputBlock {
     /// Straight-line code for a constant `N`. Requires
     /// [`UniformGrid::lane_ready`].
     #[inline(always)]
-    fn lane_row<const N: usize>(&self, m: usize, e: [f64; 3], out: &mut [f64]) {
+    fn lane_row<const N: usize>(&self, m: usize, e: [f64; 3], out: &mut [f64; N]) {
         let [e1, e2, e2_inv] = e;
-        let out = &mut out[..N];
         // E2^-m, m < 16 (4 bits).
         let mut pm = 1.0;
         let mut sq = e2_inv;
@@ -630,7 +634,7 @@ impl InputBlock {
         let bm = F2::splat(e1 * pm);
         let step = F2::splat(e2 * e2);
         let mut p = F2::new(1.0, e2);
-        let g = &self.gtab[m * BLOCK_MAX..(m + 1) * BLOCK_MAX];
+        let g: &[f64; BLOCK_MAX] = &self.gtab[m];
         let mut j = 0;
         while j + 1 < N {
             bm.mul(F2::load(&g[j..])).mul(p).store(&mut out[j..]);
@@ -672,6 +676,12 @@ impl InputBlock {
     #[inline(always)]
     fn copy_row<const N: usize>(src: &[f64], dst: &mut [f64]) {
         let (src, dst) = (&src[..N], &mut dst[..N]);
+        Self::copy_array::<N>(src.try_into().expect("N"), dst.try_into().expect("N"));
+    }
+
+    /// [`InputBlock::copy_row`] on arrays.
+    #[inline(always)]
+    fn copy_array<const N: usize>(src: &[f64; N], dst: &mut [f64; N]) {
         let mut j = 0;
         while j + 1 < N {
             F2::load(&src[j..]).store(&mut dst[j..]);
@@ -693,17 +703,18 @@ impl InputBlock {
         inside: bool,
         bits: u64,
         e: [f64; 3],
-        row: &mut [f64],
+        row: &mut [f64; N],
     ) {
         if cached {
-            let start = if x == 0.0 {
-                N
+            let k = if x == 0.0 {
+                1
             } else if x == 1.0 {
-                2 * N
+                2
             } else {
                 0
             };
-            Self::copy_row::<N>(&self.cached[start..], row);
+            let src: &[f64; N] = self.cached[k * N..k * N + N].try_into().expect("row of N");
+            Self::copy_array::<N>(src, row);
         } else if inside {
             self.lane_row::<N>(index_bits(bits), e, row);
         } else {
@@ -749,22 +760,55 @@ impl InputBlock {
     #[inline(always)]
     fn lane_row_into(&self, m: usize, e: [f64; 3], y: &mut [f64]) {
         let out = &mut y[self.offset..];
+        macro_rules! row {
+            ($n:literal) => {
+                self.lane_row::<$n>(m, e, (&mut out[..$n]).try_into().expect("row"))
+            };
+        }
         match self.means.len() {
-            2 => self.lane_row::<2>(m, e, out),
-            3 => self.lane_row::<3>(m, e, out),
-            4 => self.lane_row::<4>(m, e, out),
-            5 => self.lane_row::<5>(m, e, out),
-            6 => self.lane_row::<6>(m, e, out),
-            7 => self.lane_row::<7>(m, e, out),
-            8 => self.lane_row::<8>(m, e, out),
-            9 => self.lane_row::<9>(m, e, out),
-            10 => self.lane_row::<10>(m, e, out),
-            11 => self.lane_row::<11>(m, e, out),
-            12 => self.lane_row::<12>(m, e, out),
-            13 => self.lane_row::<13>(m, e, out),
-            14 => self.lane_row::<14>(m, e, out),
-            15 => self.lane_row::<15>(m, e, out),
-            _ => self.lane_row::<16>(m, e, out),
+            2 => row!(2),
+            3 => row!(3),
+            4 => row!(4),
+            5 => row!(5),
+            6 => row!(6),
+            7 => row!(7),
+            8 => row!(8),
+            9 => row!(9),
+            10 => row!(10),
+            11 => row!(11),
+            12 => row!(12),
+            13 => row!(13),
+            14 => row!(14),
+            15 => row!(15),
+            _ => row!(16),
+        }
+    }
+}
+
+/// Pairs whose kernels the all-lane path computes before their rows.
+const PAIR_GROUP: usize = 4;
+
+/// The kernels of one pair of inputs (all-lane path): the inputs, which of
+/// them are cached values (bit per lane), `r = (x - c_0)/dc`, the rounded
+/// nearest-mean index (in the low mantissa bits) and `[E1, E2, E2^-1]`.
+#[derive(Clone, Copy)]
+struct Kernels {
+    x: F2,
+    mask: u32,
+    r: F2,
+    rounded: F2,
+    e: [F2; 3],
+}
+
+impl Default for Kernels {
+    fn default() -> Self {
+        let z = F2::splat(0.0);
+        Kernels {
+            x: z,
+            mask: 3,
+            r: z,
+            rounded: z,
+            e: [z; 3],
         }
     }
 }
@@ -854,6 +898,13 @@ impl PairParams {
 ///      as `y_j = (E1 E2^-m) g_|j-m| E2^j`, two Gaussians per vector operation,
 ///      in straight-line code for the row length (`E2^-m` by binary powering,
 ///      `E2^j` by a chain of `E2^2` steps, `g_|j-m|` from a table per `m`).
+///      When every input is such an input with the same `n` (the paper's
+///      bases), a specialized loop computes the kernels of up to four pairs
+///      before their rows (independent dependency chains the CPU overlaps);
+///      the paper's case (`n = 11`, degrees 6 and 8) has a copy with the
+///      degrees fixed and, on CPUs with AVX, one compiled with AVX (VEX
+///      encoding of the same operations). All give the same bits as the
+///      general path (tested).
 ///    * **Scalar path** otherwise: `exp` (or the polynomial) twice per input,
 ///      then the chains `E1 E2^k g_k` and `E1 E2^-k g_k` from `m`; Gaussians
 ///      with `k^2 dc^2 / (2 s^2) > 64` (values below about `e^-64`) or
@@ -884,6 +935,9 @@ pub struct SeparableGaussian {
     /// `Some(n)` when every input is a lane input with the same `n`: the
     /// evaluation then runs a version specialized for that `n`.
     all_lane_n: Option<usize>,
+    /// The CPU has AVX (detected at construction): the paper's case then
+    /// runs a VEX-encoded copy of the same code.
+    avx: bool,
     n_basis: usize,
 }
 
@@ -964,6 +1018,10 @@ impl SeparableGaussian {
             .iter()
             .all(|b| b.lane && b.means.len() == n0)
             .then_some(n0);
+        #[cfg(target_arch = "x86_64")]
+        let avx = std::arch::is_x86_feature_detected!("avx");
+        #[cfg(not(target_arch = "x86_64"))]
+        let avx = false;
         Ok(SeparableGaussian {
             means,
             widths,
@@ -971,6 +1029,7 @@ impl SeparableGaussian {
             pairs,
             lane_degree,
             all_lane_n,
+            avx,
             n_basis: offset,
         })
     }
@@ -1046,57 +1105,95 @@ impl SeparableGaussian {
     /// length known at compile time.
     #[inline(always)]
     fn eval_all_lane<const N: usize>(&self, x: &[f64], out: &mut [f64]) {
+        self.eval_all_lane_deg::<N, 0, 0>(x, out);
+    }
+
+    /// [`SeparableGaussian::eval_all_lane`] with the Taylor degrees `D1`,
+    /// `D2` known at compile time (`0`: read them from `lane_degree`).
+    #[inline(always)]
+    fn eval_all_lane_deg<const N: usize, const D1: usize, const D2: usize>(
+        &self,
+        x: &[f64],
+        out: &mut [f64],
+    ) {
         let [d1, d2] = self.lane_degree;
         let n_in = self.inputs.len();
         let x = &x[..n_in];
-        let mut rest = &mut out[..N * n_in];
-        let mut blocks = self.inputs.chunks(2);
-        let mut xs = x.chunks(2);
-        for pp in &self.pairs {
-            let (Some(bp), Some(xp)) = (blocks.next(), xs.next()) else {
-                return;
-            };
-            let x0 = xp[0];
-            let x1 = xp.get(1).copied().unwrap_or(0.0);
-            let c0 = is_cached_value(x0);
-            let c1 = xp.len() < 2 || is_cached_value(x1);
-            let mut r = F2::splat(0.0);
-            let mut rounded = F2::splat(0.0);
-            let mut e = [F2::splat(0.0); 3];
-            if !(c0 && c1) {
+        let out = &mut out[..N * n_in];
+        // Pairs in groups: first the kernels of every pair of the group
+        // (independent dependency chains the CPU runs side by side), then
+        // the rows, which depend on them.
+        for (g, group) in self.pairs.chunks(PAIR_GROUP).enumerate() {
+            let mut k = [Kernels::default(); PAIR_GROUP];
+            for (q, (pp, kq)) in group.iter().zip(&mut k).enumerate() {
+                let i0 = 2 * (g * PAIR_GROUP + q);
+                let has1 = i0 + 1 < n_in;
+                let x0 = x[i0];
+                // A missing second input counts as cached (its lane is unused).
+                let x1 = if has1 { x[i0 + 1] } else { 0.0 };
                 let xs = F2::new(x0, x1);
-                r = xs.sub(pp.c0).mul(pp.inv_dc);
-                let magic = F2::splat(ROUND_MAGIC);
-                rounded = r.max(F2::splat(0.0)).min(pp.nm1).add(magic);
-                let u = xs.sub(pp.c0.add(rounded.sub(magic).mul(pp.dc)));
-                let t1 = pp.neg_a.mul(u).mul(u);
-                let t2 = pp.b.mul(u);
-                let (e2, e2_inv) = exp_pair_f2_dyn(d2, t2);
-                e = [exp_f2(d1, t1), e2, e2_inv];
+                kq.x = xs;
+                kq.mask = xs.sgn_value_mask();
+                if kq.mask != 3 {
+                    kq.r = xs.sub(pp.c0).mul(pp.inv_dc);
+                    let magic = F2::splat(ROUND_MAGIC);
+                    kq.rounded = kq.r.max(F2::splat(0.0)).min(pp.nm1).add(magic);
+                    let u = xs.sub(pp.c0.add(kq.rounded.sub(magic).mul(pp.dc)));
+                    let t1 = pp.neg_a.mul(u).mul(u);
+                    let t2 = pp.b.mul(u);
+                    let (e2, e2_inv) = if D2 == 0 {
+                        exp_pair_f2_dyn(d2, t2)
+                    } else {
+                        exp_pair_f2::<D2>(t2)
+                    };
+                    let e1 = if D1 == 0 {
+                        exp_f2(d1, t1)
+                    } else {
+                        exp_taylor_f2::<D1>(t1)
+                    };
+                    kq.e = [e1, e2, e2_inv];
+                }
             }
-            let (row, tail) = core::mem::take(&mut rest).split_at_mut(N);
-            rest = tail;
-            bp[0].lane_out::<N>(
-                x0,
-                c0,
-                r.lo() >= -0.5 && r.lo() <= pp.r_max[0],
-                rounded.lo_bits(),
-                [e[0].lo(), e[1].lo(), e[2].lo()],
-                row,
-            );
-            if let Some(b1) = bp.get(1) {
-                let (row, tail) = core::mem::take(&mut rest).split_at_mut(N);
-                rest = tail;
-                b1.lane_out::<N>(
-                    x1,
-                    c1,
-                    r.hi() >= -0.5 && r.hi() <= pp.r_max[1],
-                    rounded.hi_bits(),
-                    [e[0].hi(), e[1].hi(), e[2].hi()],
+            for (q, (pp, kq)) in group.iter().zip(&k).enumerate() {
+                let i0 = 2 * (g * PAIR_GROUP + q);
+                let (r, rounded, e) = (kq.r, kq.rounded, kq.e);
+                let row: &mut [f64; N] =
+                    (&mut out[i0 * N..i0 * N + N]).try_into().expect("row of N");
+                self.inputs[i0].lane_out::<N>(
+                    kq.x.lo(),
+                    kq.mask & 1 != 0,
+                    r.lo() >= -0.5 && r.lo() <= pp.r_max[0],
+                    rounded.lo_bits(),
+                    [e[0].lo(), e[1].lo(), e[2].lo()],
                     row,
                 );
+                let i1 = i0 + 1;
+                if i1 < n_in {
+                    let row: &mut [f64; N] =
+                        (&mut out[i1 * N..i1 * N + N]).try_into().expect("row of N");
+                    self.inputs[i1].lane_out::<N>(
+                        kq.x.hi(),
+                        kq.mask & 2 != 0,
+                        r.hi() >= -0.5 && r.hi() <= pp.r_max[1],
+                        rounded.hi_bits(),
+                        [e[0].hi(), e[1].hi(), e[2].hi()],
+                        row,
+                    );
+                }
             }
         }
+    }
+
+    /// The paper's case of [`SeparableGaussian::eval_all_lane_deg`] compiled
+    /// with AVX: the same two-lane SSE2 operations, VEX-encoded (three-operand
+    /// forms save the register copies), so the same bits.
+    ///
+    /// # Safety
+    /// The CPU must support AVX.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn eval_paper_avx(&self, x: &[f64], out: &mut [f64]) {
+        self.eval_all_lane_deg::<11, 6, 8>(x, out);
     }
 
     /// `Y(x)` by the direct formula only (module docs): the reference the fast
@@ -1128,6 +1225,16 @@ impl Basis for SeparableGaussian {
         debug_assert_eq!(x.len(), self.inputs.len());
         debug_assert_eq!(out.len(), self.n_basis);
         match self.all_lane_n {
+            // The paper's basis (11 per input, s = 3 on a unit grid: Taylor
+            // degrees 6 and 8), fully specialized.
+            Some(11) if self.lane_degree == [6, 8] => {
+                #[cfg(target_arch = "x86_64")]
+                if self.avx {
+                    // SAFETY: `self.avx` says the CPU has AVX.
+                    return unsafe { self.eval_paper_avx(x, out) };
+                }
+                return self.eval_all_lane_deg::<11, 6, 8>(x, out);
+            }
             Some(11) => return self.eval_all_lane::<11>(x, out),
             Some(n) if n <= BLOCK_MAX => {
                 return dispatch_block!(n, self, eval_all_lane, (x, out));

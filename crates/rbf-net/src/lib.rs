@@ -18,9 +18,13 @@
 //! control sample) detects evenly spaced means at construction and evaluates
 //! each input by a recurrence around the nearest mean with short Taylor
 //! polynomials instead of one `exp` per Gaussian (two inputs at a time in
-//! SSE2 lanes, the x86_64 baseline; the only `unsafe` code is that SIMD
-//! wrapper), staying within `1e-13` relative of the direct formula; inputs
-//! equal to `-1`, `0` or `1` (`sgn(qd)`) copy rows cached at construction.
+//! SSE2 lanes, the x86_64 baseline), staying within `1e-13` relative of the
+//! direct formula; inputs equal to `-1`, `0` or `1` (`sgn(qd)`) copy rows
+//! cached at construction. Where the CPU has AVX (detected at run time), the
+//! paper's basis runs an AVX-compiled copy and the fused output + weight
+//! step uses AVX intrinsics; every variant performs the same IEEE operations
+//! (no fused multiply-add), so results are bit-identical across CPUs. The
+//! `unsafe` code is confined to the SIMD wrappers and these entry points.
 //! Evaluation, network output and weight rates never allocate.
 //!
 //! Parameters are validated at construction ([`RbfError`] names the offending

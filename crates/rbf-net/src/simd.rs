@@ -9,8 +9,9 @@
 #[cfg(target_arch = "x86_64")]
 mod imp {
     use core::arch::x86_64::{
-        __m128d, _mm_add_pd, _mm_castpd_si128, _mm_cvtsd_f64, _mm_cvtsi128_si64, _mm_loadu_pd,
-        _mm_max_pd, _mm_min_pd, _mm_mul_pd, _mm_set_pd, _mm_set1_pd, _mm_storeu_pd, _mm_sub_pd,
+        __m128d, _mm_add_pd, _mm_andnot_pd, _mm_castpd_si128, _mm_cmpeq_pd, _mm_cvtsd_f64,
+        _mm_cvtsi128_si64, _mm_loadu_pd, _mm_max_pd, _mm_min_pd, _mm_movemask_pd, _mm_mul_pd,
+        _mm_or_pd, _mm_set_pd, _mm_set1_pd, _mm_setzero_pd, _mm_storeu_pd, _mm_sub_pd,
         _mm_unpackhi_pd,
     };
 
@@ -65,6 +66,17 @@ mod imp {
         #[inline(always)]
         pub(crate) fn max(self, b: Self) -> Self {
             F2(unsafe { _mm_max_pd(self.0, b.0) })
+        }
+        /// Bit `l` set iff lane `l` is `-1`, `0` (either sign) or `1`
+        /// (the values of `sgn`); NaN never matches.
+        #[inline(always)]
+        pub(crate) fn sgn_value_mask(self) -> u32 {
+            unsafe {
+                let abs = _mm_andnot_pd(_mm_set1_pd(-0.0), self.0);
+                let zero = _mm_cmpeq_pd(self.0, _mm_setzero_pd());
+                let one = _mm_cmpeq_pd(abs, _mm_set1_pd(1.0));
+                _mm_movemask_pd(_mm_or_pd(zero, one)) as u32
+            }
         }
         /// Lane-wise `if a < b { a } else { b }` (so `b` when `a` is NaN).
         #[inline(always)]
@@ -125,6 +137,11 @@ mod imp {
         pub(crate) fn store(self, s: &mut [f64]) {
             s[0] = self.0[0];
             s[1] = self.0[1];
+        }
+        #[inline(always)]
+        pub(crate) fn sgn_value_mask(self) -> u32 {
+            let c = |x: f64| u32::from(x == 0.0 || x.abs() == 1.0);
+            c(self.0[0]) | (c(self.0[1]) << 1)
         }
         #[inline(always)]
         pub(crate) fn max(self, b: Self) -> Self {

@@ -108,6 +108,50 @@ proptest! {
         check_against_reference(&b, &xs)?;
     }
 
+    /// The specialized all-lane evaluation (the paper's bases: every input
+    /// on the same evenly spaced grid; a fixed-degree copy, an AVX-compiled
+    /// copy when the CPU has AVX) gives the same bits as the general
+    /// per-input path, which a basis with one extra, different input takes.
+    #[test]
+    fn specialized_path_equals_general_path(
+        xs in proptest::collection::vec(
+            prop_oneof![
+                -7.0f64..7.0,
+                Just(0.0),
+                Just(1.0),
+                Just(-1.0),
+                Just(-0.0),
+                Just(f64::NAN),
+                Just(f64::INFINITY),
+                Just(12.0),
+            ],
+            8,
+        ),
+        extra in -3.0f64..3.0,
+    ) {
+        let grid: Vec<f64> = (-5..=5).map(f64::from).collect();
+        for n_in in [8usize, 4, 3] {
+            let special = SeparableGaussian::paper(n_in);
+            let mut means = vec![grid.clone(); n_in];
+            let mut widths = vec![vec![3.0; 11]; n_in];
+            means.push(vec![-1.0, 0.0, 1.5]);
+            widths.push(vec![0.5; 3]);
+            let general = SeparableGaussian::new(means, widths).unwrap();
+            let mut x = xs[..n_in].to_vec();
+            let mut y_s = vec![0.0; 11 * n_in];
+            special.eval(&x, &mut y_s);
+            x.push(extra);
+            let mut y_g = vec![0.0; 11 * n_in + 3];
+            general.eval(&x, &mut y_g);
+            for (i, (a, b)) in y_s.iter().zip(&y_g).enumerate() {
+                prop_assert!(
+                    a.to_bits() == b.to_bits(),
+                    "n_in {}, Y[{}]: {} vs {} (x = {:?})", n_in, i, a, b, x
+                );
+            }
+        }
+    }
+
     #[test]
     fn values_in_unit_interval_and_norm_bounded(
         (ni, lo, hi, n, s) in grid_params(),
