@@ -156,6 +156,29 @@ fn bench_components(c: &mut Criterion) {
             black_box((&o1, &o2, &r1, &r2));
         })
     });
+    // What the sampled-data step uses: output, rate and Euler update fused.
+    let (mut s1, mut s2) = (w1.clone(), w2.clone());
+    c.bench_function("component_fused_output_and_step_88x2_44x1", |b| {
+        b.iter(|| {
+            law.output_and_step(
+                &y1,
+                black_box(&[0.1, -0.2]),
+                1e-4,
+                MatMut::from_column_major_slice_mut(&mut s1, 88, 2),
+                &mut o1,
+                MatMut::from_column_major_slice_mut(&mut r1, 88, 2),
+            );
+            law.output_and_step(
+                &y2,
+                black_box(&[0.3]),
+                1e-4,
+                MatMut::from_column_major_slice_mut(&mut s2, 44, 1),
+                &mut o2,
+                MatMut::from_column_major_slice_mut(&mut r2, 44, 1),
+            );
+            black_box((&o1, &o2, &s1, &s2));
+        })
+    });
 }
 
 fn benches(c: &mut Criterion) {

@@ -338,13 +338,9 @@ fn fused_kernel(
     // slice, `weights` shared, so they do not alias mutably.
     let w = unsafe { core::slice::from_raw_parts(weights.as_ptr(), len_w) };
     let o = unsafe { core::slice::from_raw_parts_mut(out_rate.as_ptr_mut(), len_o) };
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx") {
-            // SAFETY: the CPU supports AVX (checked just above).
-            unsafe { fused_contig_avx(eta, y, e_f, c, w, ld_w, o, ld_o, out_output) };
-            return;
-        }
+    // AVX intrinsics when the CPU has them (same operations, same bits).
+    if crate::step::rate_dense(crate::step::RateForm::new(eta, c), y, e_f, w, o, out_output) {
+        return;
     }
     fused_contig(eta, y, e_f, c, w, ld_w, o, ld_o, out_output);
 }
@@ -394,25 +390,6 @@ fn fused_step_kernel(
         w,
         out_output,
     );
-}
-
-/// [`fused_contig`] compiled with AVX (4 lanes): the same IEEE operations in
-/// the same order (no fused multiply-add), so the same bits as the baseline.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx")]
-#[allow(clippy::too_many_arguments)]
-unsafe fn fused_contig_avx(
-    eta: &LearningRate,
-    y: &[f64],
-    e_f: &[f64],
-    c: Option<f64>,
-    w: &[f64],
-    ld_w: usize,
-    o: &mut [f64],
-    ld_o: usize,
-    out_output: &mut [f64],
-) {
-    fused_contig(eta, y, e_f, c, w, ld_w, o, ld_o, out_output);
 }
 
 /// `<A, B>_F = sum_ij A_ij B_ij` (column-major order).

@@ -108,26 +108,31 @@ mod avx {
     use super::RateForm;
 
     /// One column with AVX; see [`super::step_col`] (same operations, lane
-    /// `l` of `acc` is accumulator `l`).
+    /// `l` of `acc` is accumulator `l`). Reads the weights at `tp`; writes
+    /// the stepped weights (`STEP`) or the rate (`!STEP`) at `op`, which may
+    /// equal `tp` (each element is read before it is written).
     ///
     /// # Safety
-    /// The CPU must support AVX; `th.len() >= y.len()`, and for a diagonal
-    /// form `d.len() >= y.len()`.
+    /// The CPU must support AVX; `tp` and `op` are valid for `y.len()`
+    /// reads and writes, nothing else accesses `op`'s elements meanwhile, and
+    /// for a diagonal form `d.len() >= y.len()`.
     #[target_feature(enable = "avx")]
     #[inline]
-    unsafe fn col<const DIAG: bool, const LEAK: bool>(
+    #[allow(clippy::too_many_arguments)]
+    unsafe fn col<const DIAG: bool, const LEAK: bool, const STEP: bool>(
         h: f64,
         d: &[f64],
         c: f64,
         ej: f64,
         ts: f64,
         y: &[f64],
-        th: &mut [f64],
+        tp: *const f64,
+        op: *mut f64,
     ) -> f64 {
         let n = y.len();
-        debug_assert!(th.len() >= n && (!DIAG || d.len() >= n));
+        debug_assert!(!DIAG || d.len() >= n);
         let n4 = n / 4 * 4;
-        let (yp, tp, dp) = (y.as_ptr(), th.as_mut_ptr(), d.as_ptr());
+        let (yp, dp) = (y.as_ptr(), d.as_ptr());
         let (hv, cv, ev, tsv) = (
             _mm256_set1_pd(h),
             _mm256_set1_pd(c),
@@ -137,7 +142,7 @@ mod avx {
         let mut acc = _mm256_setzero_pd();
         let mut i = 0;
         while i < n4 {
-            // SAFETY: i + 4 <= n4 <= n <= len of y, th (and d when DIAG).
+            // SAFETY: i + 4 <= n4 <= n; y, tp, op (and d when DIAG) hold n.
             let (yv, tv) = unsafe { (_mm256_loadu_pd(yp.add(i)), _mm256_loadu_pd(tp.add(i))) };
             acc = _mm256_add_pd(acc, _mm256_mul_pd(tv, yv));
             let inner = if LEAK {
@@ -152,22 +157,87 @@ mod avx {
                 hv
             };
             let r = _mm256_mul_pd(eta, inner);
-            // SAFETY: as above; `th` is borrowed mutably.
-            unsafe { _mm256_storeu_pd(tp.add(i), _mm256_add_pd(tv, _mm256_mul_pd(tsv, r))) };
+            let v = if STEP {
+                _mm256_add_pd(tv, _mm256_mul_pd(tsv, r))
+            } else {
+                r
+            };
+            // SAFETY: as above; `op` is exclusively ours (caller).
+            unsafe { _mm256_storeu_pd(op.add(i), v) };
             i += 4;
         }
         let mut s = [0.0f64; 4];
         // SAFETY: `s` holds four f64.
         unsafe { _mm256_storeu_pd(s.as_mut_ptr(), acc) };
         let mut tail = 0.0;
-        for i in n4..n {
-            let (yi, t) = (y[i], th[i]);
+        for (i, &yi) in y.iter().enumerate().skip(n4) {
+            // SAFETY: i < n, see above.
+            let t = unsafe { *tp.add(i) };
             tail += t * yi;
             let eta = if DIAG { d[i] } else { h };
             let inner = if LEAK { yi * ej - c * t } else { yi * ej };
-            th[i] = t + ts * (eta * inner);
+            let r = eta * inner;
+            // SAFETY: as above.
+            unsafe { *op.add(i) = if STEP { t + ts * r } else { r } };
         }
         ((s[0] + s[1]) + (s[2] + s[3])) + tail
+    }
+
+    /// Call [`col`] for `form`.
+    ///
+    /// # Safety
+    /// As [`col`].
+    #[target_feature(enable = "avx")]
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    unsafe fn col_for<const STEP: bool>(
+        form: RateForm<'_>,
+        ej: f64,
+        ts: f64,
+        y: &[f64],
+        tp: *const f64,
+        op: *mut f64,
+    ) -> f64 {
+        // SAFETY: forwarded from the caller.
+        unsafe {
+            match form {
+                RateForm::ScalarLeak { h, c } => {
+                    col::<false, true, STEP>(h, &[], c, ej, ts, y, tp, op)
+                }
+                RateForm::Scalar { h } => col::<false, false, STEP>(h, &[], 0.0, ej, ts, y, tp, op),
+                RateForm::DiagLeak { d, c } => {
+                    col::<true, true, STEP>(0.0, d, c, ej, ts, y, tp, op)
+                }
+                RateForm::Diag { d } => col::<true, false, STEP>(0.0, d, 0.0, ej, ts, y, tp, op),
+            }
+        }
+    }
+
+    /// Output and rate (no step) over dense column-major `w` and `o`.
+    ///
+    /// # Safety
+    /// The CPU must support AVX; `w.len() == o.len() == y.len() * e_f.len()`,
+    /// a diagonal rate has `y.len()` entries.
+    #[target_feature(enable = "avx")]
+    pub(super) unsafe fn rate_dense(
+        form: RateForm<'_>,
+        y: &[f64],
+        e_f: &[f64],
+        w: &[f64],
+        o: &mut [f64],
+        out_output: &mut [f64],
+    ) {
+        let n = y.len();
+        for (((&ej, r), th), oj) in e_f
+            .iter()
+            .zip(out_output.iter_mut())
+            .zip(w.chunks_exact(n))
+            .zip(o.chunks_exact_mut(n))
+        {
+            // SAFETY: AVX (caller); both columns hold n entries, `oj` is
+            // borrowed mutably and does not overlap `th` (a shared borrow).
+            *r = unsafe { col_for::<false>(form, ej, 0.0, y, th.as_ptr(), oj.as_mut_ptr()) };
+        }
     }
 
     /// [`super::step_dense_portable`] with AVX.
@@ -191,15 +261,10 @@ mod avx {
             .zip(w.chunks_exact_mut(n))
         {
             // SAFETY: AVX is available (caller); every column has n entries
-            // and a diagonal has n entries (caller).
-            *r = unsafe {
-                match form {
-                    RateForm::ScalarLeak { h, c } => col::<false, true>(h, &[], c, ej, ts, y, th),
-                    RateForm::Scalar { h } => col::<false, false>(h, &[], 0.0, ej, ts, y, th),
-                    RateForm::DiagLeak { d, c } => col::<true, true>(0.0, d, c, ej, ts, y, th),
-                    RateForm::Diag { d } => col::<true, false>(0.0, d, 0.0, ej, ts, y, th),
-                }
-            };
+            // and a diagonal has n entries (caller); the column is borrowed
+            // mutably and read before written element by element.
+            let p = th.as_mut_ptr();
+            *r = unsafe { col_for::<true>(form, ej, ts, y, p, p) };
         }
     }
 }
@@ -235,6 +300,36 @@ pub(crate) fn step_dense(
         }
     }
     step_dense_portable(form, y, e_f, ts, w, out_output);
+}
+
+/// Output and rate without the step (the fused `output_and_rate`) over dense
+/// column-major `w` and `o` with AVX, if the CPU has it; `false` (nothing
+/// written) otherwise, for the caller's portable pass. Same bits.
+pub(crate) fn rate_dense(
+    form: RateForm<'_>,
+    y: &[f64],
+    e_f: &[f64],
+    w: &[f64],
+    o: &mut [f64],
+    out_output: &mut [f64],
+) -> bool {
+    let n = y.len();
+    assert_eq!(w.len(), n * e_f.len());
+    assert_eq!(o.len(), n * e_f.len());
+    assert_eq!(out_output.len(), e_f.len());
+    if let RateForm::DiagLeak { d, .. } | RateForm::Diag { d } = form {
+        assert_eq!(d.len(), n);
+    }
+    #[cfg(target_arch = "x86_64")]
+    {
+        if n > 0 && std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: AVX is available (checked just above); the lengths
+            // were asserted above.
+            unsafe { avx::rate_dense(form, y, e_f, w, o, out_output) };
+            return true;
+        }
+    }
+    false
 }
 
 #[cfg(test)]
