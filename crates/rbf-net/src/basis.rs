@@ -14,7 +14,7 @@
 //! within `1e-13` relative of the direct formula.
 
 use crate::RbfError;
-use crate::simd::F2;
+use crate::fast::{self, FastInput, Group, exp_kernel};
 
 /// A vector of basis functions `Y: R^n_inputs -> R^n_basis`.
 /// `eval` must not allocate. Callers guarantee slice lengths (debug-asserted).
@@ -156,65 +156,6 @@ fn exp_taylor<const N: usize>(t: f64) -> f64 {
     p
 }
 
-/// [`exp_taylor`] on both lanes.
-#[inline(always)]
-fn exp_taylor_f2<const N: usize>(t: F2) -> F2 {
-    let mut p = F2::splat(INV_FACT[N]);
-    let mut k = N;
-    while k > 0 {
-        k -= 1;
-        p = p.mul(t).add(F2::splat(INV_FACT[k]));
-    }
-    p
-}
-
-/// `(T_N(t), T_N(-t))` on both lanes through the even/odd split
-/// `T_N(+-t) = E(t^2) +- t O(t^2)`: `exp(t)` and `exp(-t)` for the price of
-/// one polynomial.
-#[inline(always)]
-fn exp_pair_f2<const N: usize>(t: F2) -> (F2, F2) {
-    let s = t.mul(t);
-    let ne = N / 2;
-    let mut ev = F2::splat(INV_FACT[2 * ne]);
-    let mut j = ne;
-    while j > 0 {
-        j -= 1;
-        ev = ev.mul(s).add(F2::splat(INV_FACT[2 * j]));
-    }
-    let no = (N - 1) / 2;
-    let mut od = F2::splat(INV_FACT[2 * no + 1]);
-    let mut j = no;
-    while j > 0 {
-        j -= 1;
-        od = od.mul(s).add(F2::splat(INV_FACT[2 * j + 1]));
-    }
-    let od = od.mul(t);
-    (ev.add(od), ev.sub(od))
-}
-
-/// Call `$s.$f::<n>$args` for a run-time `n` in `2..=16`.
-macro_rules! dispatch_block {
-    ($n:expr, $s:expr, $f:ident, $args:tt) => {
-        match $n {
-            2 => $s.$f::<2> $args,
-            3 => $s.$f::<3> $args,
-            4 => $s.$f::<4> $args,
-            5 => $s.$f::<5> $args,
-            6 => $s.$f::<6> $args,
-            7 => $s.$f::<7> $args,
-            8 => $s.$f::<8> $args,
-            9 => $s.$f::<9> $args,
-            10 => $s.$f::<10> $args,
-            11 => $s.$f::<11> $args,
-            12 => $s.$f::<12> $args,
-            13 => $s.$f::<13> $args,
-            14 => $s.$f::<14> $args,
-            15 => $s.$f::<15> $args,
-            _ => $s.$f::<16> $args,
-        }
-    };
-}
-
 macro_rules! dispatch_degree {
     ($d:expr, $f:ident, $args:tt) => {
         match $d {
@@ -247,8 +188,7 @@ impl ExpKernel {
     /// The smallest `N <= 16` that brings this below [`TRUNCATION_TOL`]
     /// (`2^-55`) is chosen; with the rounding of Horner's scheme (about one
     /// ulp for `r <= 1/8`) the result is within about 1.3 ulp of `exp(t)`.
-    /// The even/odd split evaluates the same polynomial `T_N(+-t)` with the
-    /// same bound. Paper basis: `r = 1/72` gives `N = 6` (bound `2.0e-17`),
+    /// Paper basis: `r = 1/72` gives `N = 6` (bound `2.0e-17`),
     /// `r = 1/18` gives `N = 8` (bound `1.6e-17`).
     fn for_max_arg(r: f64) -> Self {
         if !(0.0..=MAX_TAYLOR_ARG).contains(&r) {
@@ -265,14 +205,6 @@ impl ExpKernel {
         ExpKernel::Libm
     }
 
-    /// The Taylor degree, if any.
-    fn degree(self) -> Option<u8> {
-        match self {
-            ExpKernel::Taylor(d) => Some(d),
-            ExpKernel::Libm => None,
-        }
-    }
-
     /// `exp(t)`.
     #[inline(always)]
     fn exp(self, t: f64) -> f64 {
@@ -282,22 +214,6 @@ impl ExpKernel {
         }
     }
 }
-
-/// `exp(t)` on both lanes by the Taylor polynomial of degree `d`.
-#[inline(always)]
-fn exp_f2(d: u8, t: F2) -> F2 {
-    dispatch_degree!(d, exp_taylor_f2, (t))
-}
-
-/// `(exp(t), exp(-t))` on both lanes by the Taylor polynomial of degree `d`.
-#[inline(always)]
-fn exp_pair_f2_dyn(d: u8, t: F2) -> (F2, F2) {
-    dispatch_degree!(d, exp_pair_f2, (t))
-}
-
-/// `2^52 + 2^51`: adding and subtracting it rounds `|r| < 2^51` to the
-/// nearest integer (ties to even) in the current rounding mode.
-const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
 
 // ---------------------------------------------------------------------------
 // Separable Gaussians.
@@ -316,8 +232,6 @@ const SPACING_TOL: f64 = 1e-12;
 /// Largest accepted perturbation of the exponent caused by the means deviating
 /// from the progression `c_0 + j dc` (as computed in `f64`).
 const MEAN_DEVIATION_TOL: f64 = 1e-14;
-/// Most Gaussians per input on the lane path (straight-line code per size).
-const BLOCK_MAX: usize = 16;
 /// Safety factor on the bounds of `|u|` (rounding of the nearest-mean index).
 const ARG_MARGIN: f64 = 1.0 + 1e-6;
 
@@ -345,7 +259,7 @@ fn two_prod(a: f64, b: f64) -> (f64, f64) {
 
 /// `centre + k dc - c`, accurate to a few ulp of the result (exact terms,
 /// double-double accumulation).
-fn exact_residual(centre: f64, k: f64, dc: f64, c: f64) -> f64 {
+pub(crate) fn exact_residual(centre: f64, k: f64, dc: f64, c: f64) -> f64 {
     let (p, pe) = two_prod(k, dc);
     let (s1, e1) = two_sum(centre, p);
     let (s2, e2) = two_sum(s1, -c);
@@ -357,8 +271,6 @@ fn exact_residual(centre: f64, k: f64, dc: f64, c: f64) -> f64 {
 struct UniformGrid {
     /// First mean `c_0`.
     c0: f64,
-    /// Spacing `dc`.
-    dc: f64,
     /// `1 / dc`.
     inv_dc: f64,
     /// `n - 1/2`: `x` is inside the grid's cells when `(x - c_0)/dc` lies in
@@ -374,11 +286,8 @@ struct UniformGrid {
     k_rec: usize,
     /// Kernel for `E1 = exp(-u^2/(2 s^2))`, `|u| <= dc/2`.
     e1: ExpKernel,
-    /// Kernel for `E2 = exp(u dc / s^2)` (and `E2^-1`).
+    /// Kernel for `E2 = exp(u dc / s^2)`.
     e2: ExpKernel,
-    /// For the lane path (`n <= BLOCK_MAX`, `k_rec = n - 1`): row `m` holds
-    /// `g_|j-m|` for `j = 0..n`, rows padded to `BLOCK_MAX`; empty otherwise.
-    gtab: Vec<f64>,
 }
 
 impl UniformGrid {
@@ -415,28 +324,20 @@ impl UniformGrid {
         if k_rec == 0 {
             return None;
         }
-        // The recurrence centres Gaussian m+k at C_m + k dc, with C_m = c_m
-        // (scalar path) or fl(c_0 + fl(m dc)) (lane path), instead of c_{m+k}.
-        // The mismatch Delta = C_m + k dc - c_{m+k}, computed exactly below,
+        // The recurrence centres Gaussian m+k at c_m + k dc instead of c_{m+k}.
+        // The mismatch Delta = c_m + k dc - c_{m+k}, computed exactly below,
         // perturbs the exponent by about 2 a |x - c| |Delta| with
         // |x - c| <= (k_rec + 1/2) dc. (Sub-ulp mismatches matter for narrow
         // Gaussians: a |x - c| can be ~100.)
         let mut dev = 0.0f64;
         for m in 0..n {
-            let lane_centre = means[0] + m as f64 * dc;
             for k in 0..=k_rec {
-                for (centre, j) in [(means[m], m + k), (lane_centre, m + k)]
-                    .into_iter()
-                    .chain([
-                        (means[m], m.wrapping_sub(k)),
-                        (lane_centre, m.wrapping_sub(k)),
-                    ])
-                {
+                for j in [m + k, m.wrapping_sub(k)] {
                     let Some(&c) = means.get(j) else {
                         continue;
                     };
                     let shift = if j >= m { k as f64 } else { -(k as f64) };
-                    dev = dev.max(exact_residual(centre, shift, dc, c).abs());
+                    dev = dev.max(exact_residual(means[m], shift, dc, c).abs());
                 }
             }
         }
@@ -449,20 +350,8 @@ impl UniformGrid {
                 (kd * kd * neg_a).exp()
             })
             .collect();
-        let gtab = if n <= BLOCK_MAX && k_rec == n - 1 {
-            let mut t = vec![0.0; n * BLOCK_MAX];
-            for m in 0..n {
-                for j in 0..n {
-                    t[m * BLOCK_MAX + j] = g[m.abs_diff(j)];
-                }
-            }
-            t
-        } else {
-            Vec::new()
-        };
         Some(UniformGrid {
             c0: means[0],
-            dc,
             inv_dc: 1.0 / dc,
             r_max: n as f64 - 0.5,
             neg_a,
@@ -471,15 +360,7 @@ impl UniformGrid {
             k_rec,
             e1: ExpKernel::for_max_arg(0.25 * q * ARG_MARGIN),
             e2: ExpKernel::for_max_arg(q * ARG_MARGIN),
-            gtab,
         })
-    }
-
-    /// Whether the lane path covers the whole input: Taylor kernels, at most
-    /// [`BLOCK_MAX`] Gaussians and the recurrence reaching every Gaussian from
-    /// any nearest mean.
-    fn lane_ready(&self, n: usize) -> bool {
-        self.e1.degree().is_some() && self.e2.degree().is_some() && !self.gtab.is_empty() && n >= 2
     }
 }
 
@@ -492,44 +373,40 @@ struct InputBlock {
     means: Vec<f64>,
     /// `-(1/(2 s_ij^2))`.
     neg_inv: Vec<f64>,
-    /// `Y` rows for `x_i = -1, 0, 1` (3 n values), by the direct formula.
+    /// `Y` rows for `x_i = -1, 0, 1` by the direct formula, each padded with
+    /// zeros to `stride` (a multiple of four, for whole-vector loads).
     cached: Vec<f64>,
-    /// Recurrence data if the means are evenly spaced with one width.
+    /// Row stride of `cached`.
+    stride: usize,
+    /// Store mask of the last vector of a row (`-1` for the lanes `< n`).
+    tail: [i64; 4],
+    /// Fast-path data if the input qualifies ([`crate::fast`]).
+    fast: Option<FastInput>,
+    /// Recurrence data if the means are evenly spaced with one width (the
+    /// scalar path, for inputs off the fast path).
     uniform: Option<UniformGrid>,
-    /// The lane path applies (see [`UniformGrid::lane_ready`]).
-    lane: bool,
-    /// The uniform grid's `gtab` as rows of `BLOCK_MAX` (lane path: row `m`
-    /// holds `g_|j-m|`), empty otherwise.
-    gtab: Vec<[f64; BLOCK_MAX]>,
 }
 
 impl InputBlock {
     fn new(offset: usize, means: &[f64], widths: &[f64]) -> Self {
         let neg_inv: Vec<f64> = widths.iter().map(|&s| neg_inv_two_s2(s)).collect();
-        let mut cached = Vec::with_capacity(3 * means.len());
-        for x in [-1.0, 0.0, 1.0] {
-            cached.extend(means.iter().zip(&neg_inv).map(|(&c, &k)| gauss(x, c, k)));
+        let n = means.len();
+        let stride = n.div_ceil(4) * 4;
+        let mut cached = vec![0.0; 3 * stride];
+        for (row, x) in cached.chunks_exact_mut(stride).zip([-1.0, 0.0, 1.0]) {
+            for ((o, &c), &k) in row.iter_mut().zip(means).zip(&neg_inv) {
+                *o = gauss(x, c, k);
+            }
         }
-        let uniform = UniformGrid::detect(means, widths);
-        let lane = uniform
-            .as_ref()
-            .is_some_and(|ug| ug.lane_ready(means.len()));
-        let gtab = match &uniform {
-            Some(ug) if lane => ug
-                .gtab
-                .chunks_exact(BLOCK_MAX)
-                .map(|r| r.try_into().expect("rows of BLOCK_MAX"))
-                .collect(),
-            _ => Vec::new(),
-        };
         InputBlock {
             offset,
             means: means.to_vec(),
+            fast: FastInput::detect(means, widths, neg_inv[0]),
             neg_inv,
             cached,
-            uniform,
-            lane,
-            gtab,
+            stride,
+            tail: fast::tail_mask(n),
+            uniform: UniformGrid::detect(means, widths),
         }
     }
 
@@ -545,30 +422,43 @@ impl InputBlock {
         }
     }
 
-    /// The cached row for `x` in `{-1, 0, 1}` (the values of `sgn(qd)`).
+    /// Start of the cached row for `x` in `{-1, 0, 1}` (the values of
+    /// `sgn(qd)`) in `cached`.
     #[inline(always)]
-    fn cached_row(&self, x: f64) -> Option<&[f64]> {
-        let n = self.means.len();
-        let start = if x == 0.0 {
-            n
+    fn cached_start(&self, x: f64) -> Option<usize> {
+        if x == 0.0 {
+            Some(self.stride)
         } else if x == 1.0 {
-            2 * n
+            Some(2 * self.stride)
         } else if x == -1.0 {
-            0
+            Some(0)
         } else {
-            return None;
-        };
-        Some(&self.cached[start..start + n])
+            None
+        }
     }
 
     /// Evaluate this input's Gaussians into `out` (length `n` of this input),
-    /// one input at a time (scalar kernels).
+    /// portable code: cached row, fast path, scalar recurrence or direct
+    /// formula, the first that applies.
+    #[inline(always)]
+    fn eval_portable(&self, x: f64, out: &mut [f64]) {
+        if let (Some(f), None) = (&self.fast, self.cached_start(x))
+            && let Some((ta, tb)) = f.arguments(x)
+        {
+            f.row(exp_kernel(ta), exp_kernel(tb), out);
+            return;
+        }
+        self.eval_scalar(x, out);
+    }
+
+    /// Evaluate this input's Gaussians into `out` (length `n` of this input)
+    /// off the fast path: cached row, scalar recurrence or direct formula.
     #[inline(always)]
     fn eval_scalar(&self, x: f64, out: &mut [f64]) {
         let n = self.means.len();
         debug_assert_eq!(out.len(), n);
-        if let Some(row) = self.cached_row(x) {
-            out.copy_from_slice(row);
+        if let Some(start) = self.cached_start(x) {
+            out.copy_from_slice(&self.cached[start..start + n]);
             return;
         }
         if let Some(ug) = &self.uniform {
@@ -612,259 +502,59 @@ impl InputBlock {
             self.eval_direct(x, out, 0..m - kb);
         }
     }
-
-    /// Lane-path row for `N = n` Gaussians:
-    /// `y_j = (E1 E2^-m) g_|j-m| E2^j`, all `j` at once, two Gaussians per
-    /// vector operation: `E2^-m` by binary powering of `E2^-1` (from the
-    /// even/odd split), then `[E2^j, E2^(j+1)]` by a chain of `E2^2` steps.
-    /// Straight-line code for a constant `N`. Requires
-    /// [`UniformGrid::lane_ready`].
-    #[inline(always)]
-    fn lane_row<const N: usize>(&self, m: usize, e: [f64; 3], out: &mut [f64; N]) {
-        let [e1, e2, e2_inv] = e;
-        // E2^-m, m < 16 (4 bits).
-        let mut pm = 1.0;
-        let mut sq = e2_inv;
-        let mut bits = m;
-        for _ in 0..4 {
-            pm *= if bits & 1 == 1 { sq } else { 1.0 };
-            sq *= sq;
-            bits >>= 1;
-        }
-        let bm = F2::splat(e1 * pm);
-        let step = F2::splat(e2 * e2);
-        let mut p = F2::new(1.0, e2);
-        let g: &[f64; BLOCK_MAX] = &self.gtab[m];
-        let mut j = 0;
-        while j + 1 < N {
-            bm.mul(F2::load(&g[j..])).mul(p).store(&mut out[j..]);
-            p = p.mul(step);
-            j += 2;
-        }
-        if j < N {
-            out[j] = bm.mul(F2::load(&g[j..])).mul(p).lo();
-        }
-    }
 }
 
-/// The integer `m < 2^16` held in the low mantissa bits of `m + ROUND_MAGIC`.
-#[inline(always)]
-fn index_bits(bits: u64) -> usize {
-    (bits & 0xffff) as usize
-}
-
-/// `x` is one of the cached values `-1, 0, 1`.
-#[inline(always)]
-fn is_cached_value(x: f64) -> bool {
-    x == 0.0 || x.abs() == 1.0
-}
-
-impl InputBlock {
-    /// [`InputBlock::eval_scalar`] into this input's part of the full `Y`.
-    #[inline(always)]
-    fn eval_scalar_into(&self, x: f64, y: &mut [f64]) {
-        if self.lane && is_cached_value(x) {
-            self.lane_cached_into(x, y);
-            return;
-        }
-        let n = self.means.len();
-        self.eval_scalar(x, &mut y[self.offset..self.offset + n]);
-    }
-
-    /// Copy the first `N` values of `src` into `dst` two at a time
-    /// (straight-line code; avoids a `memcpy` call for short rows).
-    #[inline(always)]
-    fn copy_row<const N: usize>(src: &[f64], dst: &mut [f64]) {
-        let (src, dst) = (&src[..N], &mut dst[..N]);
-        Self::copy_array::<N>(src.try_into().expect("N"), dst.try_into().expect("N"));
-    }
-
-    /// [`InputBlock::copy_row`] on arrays.
-    #[inline(always)]
-    fn copy_array<const N: usize>(src: &[f64; N], dst: &mut [f64; N]) {
-        let mut j = 0;
-        while j + 1 < N {
-            F2::load(&src[j..]).store(&mut dst[j..]);
-            j += 2;
-        }
-        if j < N {
-            dst[j] = src[j];
-        }
-    }
-
-    /// One row of [`SeparableGaussian::eval_all_lane`]: the cached row if
-    /// `cached`, the lane recurrence if `inside` (false for NaN), else the
-    /// direct formula.
-    #[inline(always)]
-    fn lane_out<const N: usize>(
-        &self,
-        x: f64,
-        cached: bool,
-        inside: bool,
-        bits: u64,
-        e: [f64; 3],
-        row: &mut [f64; N],
-    ) {
-        if cached {
-            let k = if x == 0.0 {
-                1
-            } else if x == 1.0 {
-                2
-            } else {
-                0
-            };
-            let src: &[f64; N] = self.cached[k * N..k * N + N].try_into().expect("row of N");
-            Self::copy_array::<N>(src, row);
-        } else if inside {
-            self.lane_row::<N>(index_bits(bits), e, row);
-        } else {
-            self.eval_direct(x, row, 0..N);
-        }
-    }
-
-    /// The cached row for `x` (which must be `-1`, `0` or `1`) into this
-    /// input's part of the full `Y`; lane inputs only (`2 <= n <= 16`).
-    #[inline(always)]
-    fn lane_cached_into(&self, x: f64, y: &mut [f64]) {
-        let n = self.means.len();
-        let start = if x == 0.0 {
-            n
-        } else if x == 1.0 {
-            2 * n
-        } else {
-            0
-        };
-        let src = &self.cached[start..];
-        let out = &mut y[self.offset..];
-        match n {
-            2 => Self::copy_row::<2>(src, out),
-            3 => Self::copy_row::<3>(src, out),
-            4 => Self::copy_row::<4>(src, out),
-            5 => Self::copy_row::<5>(src, out),
-            6 => Self::copy_row::<6>(src, out),
-            7 => Self::copy_row::<7>(src, out),
-            8 => Self::copy_row::<8>(src, out),
-            9 => Self::copy_row::<9>(src, out),
-            10 => Self::copy_row::<10>(src, out),
-            11 => Self::copy_row::<11>(src, out),
-            12 => Self::copy_row::<12>(src, out),
-            13 => Self::copy_row::<13>(src, out),
-            14 => Self::copy_row::<14>(src, out),
-            15 => Self::copy_row::<15>(src, out),
-            _ => Self::copy_row::<16>(src, out),
-        }
-    }
-
-    /// [`InputBlock::lane_row`] for this input's `n` (2..=16), into its part
-    /// of the full `Y`.
-    #[inline(always)]
-    fn lane_row_into(&self, m: usize, e: [f64; 3], y: &mut [f64]) {
-        let out = &mut y[self.offset..];
-        macro_rules! row {
-            ($n:literal) => {
-                self.lane_row::<$n>(m, e, (&mut out[..$n]).try_into().expect("row"))
-            };
-        }
-        match self.means.len() {
-            2 => row!(2),
-            3 => row!(3),
-            4 => row!(4),
-            5 => row!(5),
-            6 => row!(6),
-            7 => row!(7),
-            8 => row!(8),
-            9 => row!(9),
-            10 => row!(10),
-            11 => row!(11),
-            12 => row!(12),
-            13 => row!(13),
-            14 => row!(14),
-            15 => row!(15),
-            _ => row!(16),
-        }
-    }
-}
-
-/// Pairs whose kernels the all-lane path computes before their rows.
-const PAIR_GROUP: usize = 4;
-
-/// The kernels of one pair of inputs (all-lane path): the inputs, which of
-/// them are cached values (bit per lane), `r = (x - c_0)/dc`, the rounded
-/// nearest-mean index (in the low mantissa bits) and `[E1, E2, E2^-1]`.
-#[derive(Clone, Copy)]
-struct Kernels {
-    x: F2,
-    mask: u32,
-    r: F2,
-    rounded: F2,
-    e: [F2; 3],
-}
-
-impl Default for Kernels {
-    fn default() -> Self {
-        let z = F2::splat(0.0);
-        Kernels {
-            x: z,
-            mask: 3,
-            r: z,
-            rounded: z,
-            e: [z; 3],
-        }
-    }
-}
-
-/// Lane parameters of two inputs side by side (a dummy lane has zeros and
-/// is never used).
+/// One input's entry in [`LaneTables`].
 #[derive(Debug, Clone, Copy)]
-struct PairParams {
-    c0: F2,
-    inv_dc: F2,
-    dc: F2,
-    /// `n - 1`.
-    nm1: F2,
-    neg_a: F2,
-    b: F2,
-    /// `n - 1/2`, per lane.
-    r_max: [f64; 2],
-    /// The lane path applies to the lane.
-    lane: [bool; 2],
+struct LaneRow {
+    /// Index of the input's first Gaussian in `Y`.
+    offset: usize,
+    /// Index of its `g_j` (padded to `stride`) in [`LaneTables::g`].
+    g: usize,
+    /// Index of its three cached rows (each padded to `stride`) in
+    /// [`LaneTables::cached`].
+    cached: usize,
+    /// It has fast-path data.
+    fast: bool,
+    /// Store mask of the last vector of its row.
+    tail: [i64; 4],
 }
 
-impl PairParams {
-    fn new(blocks: &[InputBlock]) -> Self {
-        let get = |l: usize| -> ([f64; 7], bool) {
-            match blocks.get(l) {
-                Some(b) if b.lane => {
-                    let ug = b.uniform.as_ref().expect("lane implies uniform");
-                    (
-                        [
-                            ug.c0,
-                            ug.inv_dc,
-                            ug.dc,
-                            (b.means.len() - 1) as f64,
-                            ug.neg_a,
-                            ug.b,
-                            ug.r_max,
-                        ],
-                        true,
-                    )
-                }
-                _ => ([0.0; 7], false),
-            }
+/// The data the vector lanes read, in contiguous tables (fewer loads and
+/// bounds checks per row than going through each [`InputBlock`]).
+#[derive(Debug, Clone)]
+struct LaneTables {
+    rows: Vec<LaneRow>,
+    g: Vec<f64>,
+    cached: Vec<f64>,
+}
+
+impl LaneTables {
+    /// Invariants the unsafe vector code relies on: for input `i` with `n`
+    /// Gaussians and `stride = 4 ceil(n/4)`, `rows[i].offset + n <= n_basis`,
+    /// `cached[rows[i].cached..][..3 stride]` holds its rows `-1, 0, 1`,
+    /// and (if `fast`) `g[rows[i].g..][..stride]` its `g_j`.
+    fn new(inputs: &[InputBlock]) -> Self {
+        let mut t = LaneTables {
+            rows: Vec::with_capacity(inputs.len()),
+            g: Vec::new(),
+            cached: Vec::new(),
         };
-        let (p0, l0) = get(0);
-        let (p1, l1) = get(1);
-        let f = |i: usize| F2::new(p0[i], p1[i]);
-        PairParams {
-            c0: f(0),
-            inv_dc: f(1),
-            dc: f(2),
-            nm1: f(3),
-            neg_a: f(4),
-            b: f(5),
-            r_max: [p0[6], p1[6]],
-            lane: [l0, l1],
+        for b in inputs {
+            let (g, cached) = (t.g.len(), t.cached.len());
+            t.cached.extend_from_slice(&b.cached);
+            if let Some(f) = &b.fast {
+                t.g.extend_from_slice(&f.g);
+            }
+            t.rows.push(LaneRow {
+                offset: b.offset,
+                g,
+                cached,
+                fast: b.fast.is_some(),
+                tail: b.tail,
+            });
         }
+        t
     }
 }
 
@@ -874,70 +564,61 @@ impl PairParams {
 ///
 /// # Evaluation
 ///
-/// Inputs are taken in pairs; for each input:
+/// For each input, the first of these that applies:
 ///
 /// 1. **Cached rows.** If `x_i` is exactly `-1.0`, `0.0` or `1.0` (the values
 ///    of `sgn(qd)`), the row computed at construction by the direct formula is
 ///    copied (bit-identical to the direct formula).
-/// 2. **Recurrence** (evenly spaced means, one width `s` per input, detected
-///    at construction: every gap equals `dc` within `1e-12` relative, and the
-///    means' exact deviation from the progression the recurrence assumes
-///    moves no exponent by more than `1e-14`).
-///    With `m` the mean nearest `x_i` and `u = x_i - c_m` (`|u| <= dc/2` inside
-///    the grid), `y_{m+k} = E1 E2^k g_k` where `E1 = exp(-u^2/(2s^2))`,
-///    `E2 = exp(u dc/s^2)` and `g_k = exp(-k^2 dc^2/(2s^2))` is precomputed.
-///    For the small arguments `|u^2/(2s^2)| <= dc^2/(8s^2)` and
-///    `|u dc/s^2| <= dc^2/(2s^2)` (paper: `1/72` and `1/18`) a Taylor
-///    polynomial whose degree is chosen at construction replaces `exp`
-///    (truncation below `2^-55`, see the proof at `ExpKernel::for_max_arg`),
-///    and `E2^-1` comes with `E2` from the even/odd split of the same
-///    polynomial.
-///    * **Lane path** (Taylor kernels, `n <= 16`, every Gaussian within
-///      reach of the recurrence): the nearest means and kernels of the two
-///      inputs of a pair are computed side by side in SSE2 lanes, and each row
-///      as `y_j = (E1 E2^-m) g_|j-m| E2^j`, two Gaussians per vector operation,
-///      in straight-line code for the row length (`E2^-m` by binary powering,
-///      `E2^j` by a chain of `E2^2` steps, `g_|j-m|` from a table per `m`).
-///      When every input is such an input with the same `n` (the paper's
-///      bases), a specialized loop computes the kernels of up to four pairs
-///      before their rows (independent dependency chains the CPU overlaps);
-///      the paper's case (`n = 11`, degrees 6 and 8) has a copy with the
-///      degrees fixed and, on CPUs with AVX, one compiled with AVX (VEX
-///      encoding of the same operations). All give the same bits as the
-///      general path (tested).
-///    * **Scalar path** otherwise: `exp` (or the polynomial) twice per input,
-///      then the chains `E1 E2^k g_k` and `E1 E2^-k g_k` from `m`; Gaussians
-///      with `k^2 dc^2 / (2 s^2) > 64` (values below about `e^-64`) or
-///      `|k| > 64` use the direct formula.
-/// 3. **Direct formula** otherwise (`x_i` outside the grid's cells, uneven
+/// 2. **Fast path** (evenly spaced means, one width, at most 32 Gaussians, a
+///    grid no wider than about `7 s`, `x_i` within about `4 s sqrt(2)` of the
+///    first mean; detected at construction, see `crate::fast`): with
+///    `v = x_i - c_0`, `y_j = A B^j g_j`, `A = exp(-v^2/(2s^2))`,
+///    `B = exp(v dc/s^2)`, `g_j = exp(-j^2 dc^2/(2s^2))` precomputed: two
+///    exponentials per input (a range-reduced polynomial with fused
+///    multiply-adds), then about one multiplication per Gaussian. On CPUs
+///    with AVX2 and FMA (detected at construction) the kernels of four
+///    inputs share a vector and each row is formed four Gaussians at a time;
+///    the portable code performs the same IEEE operations, so the bits are
+///    the same on every CPU (tested). The paper's bases take this path.
+/// 3. **Scalar recurrence** (evenly spaced means, one width, detected at
+///    construction: every gap equals `dc` within `1e-12` relative, and the
+///    means' exact deviation from the progression moves no exponent by more
+///    than `1e-14`). With `m` the mean nearest `x_i` and `u = x_i - c_m`
+///    (`|u| <= dc/2` inside the grid), `y_{m+k} = E1 E2^k g_k` where
+///    `E1 = exp(-u^2/(2s^2))`, `E2 = exp(u dc/s^2)` and
+///    `g_k = exp(-k^2 dc^2/(2s^2))` is precomputed; for small arguments a
+///    Taylor polynomial whose degree is chosen at construction replaces `exp`
+///    (truncation below `2^-55`, see the proof at `ExpKernel::for_max_arg`).
+///    Gaussians with `k^2 dc^2 / (2 s^2) > 64` (values below about `e^-64`) or
+///    `|k| > 64` use the direct formula.
+/// 4. **Direct formula** otherwise (`x_i` outside the grid's cells, uneven
 ///    means, different widths, non-finite `x_i`: NaN propagates, infinities give 0).
 ///
-/// # Accuracy of the recurrence (relative to the direct formula)
+/// # Accuracy (relative to the direct formula)
 ///
-/// Worst-case sum, with `u = 2^-53`: the direct formula's own rounding
-/// of its exponent `T <= 64 (1 + 1/(2k))^2 <= 144` (about `2 T u`, `<= 3.2e-14`),
-/// the same for `g_k` (`<= 1.4e-14`); the power chains (scalar path:
-/// `k (1.3 + 1) u` plus `E1`, `<= 1.7e-14` for `k <= 64`; lane path:
-/// `(j + m) 1.3 u` plus about 12 roundings, `<= 6e-15` for `n <= 16`); and the
-/// means' deviation from the assumed progression (gated at `1e-14`): below
-/// `7.5e-14`, inside the `1e-13` the property tests check (observed: `4.4e-15`
-/// on the paper basis, `3.6e-14` over random grids).
+/// Fast path: below `9e-14` (the bound is derived in `crate::fast`;
+/// observed `1.1e-14`). Scalar recurrence, worst-case sum with `u = 2^-53`:
+/// the direct formula's own rounding of its exponent
+/// `T <= 64 (1 + 1/(2k))^2 <= 144` (about `2 T u`, `<= 3.2e-14`), the same for
+/// `g_k` (`<= 1.4e-14`), the power chains (`k (1.3 + 1) u` plus `E1`,
+/// `<= 1.7e-14` for `k <= 64`) and the means' deviation from the assumed
+/// progression (gated at `1e-14`): below `7.5e-14`. Both are inside the
+/// `1e-13` the property tests check.
 #[derive(Debug, Clone)]
 pub struct SeparableGaussian {
     means: Vec<Vec<f64>>,
     widths: Vec<Vec<f64>>,
     inputs: Vec<InputBlock>,
-    /// One per pair of inputs (the last may hold a dummy lane).
-    pairs: Vec<PairParams>,
-    /// Taylor degrees `[E1, E2]` of the lane path: the largest degree any lane
-    /// input needs (a higher degree only lowers the truncation error).
-    lane_degree: [u8; 2],
-    /// `Some(n)` when every input is a lane input with the same `n`: the
-    /// evaluation then runs a version specialized for that `n`.
-    all_lane_n: Option<usize>,
-    /// The CPU has AVX (detected at construction): the paper's case then
-    /// runs a VEX-encoded copy of the same code.
-    avx: bool,
+    /// Fast-path lane parameters, one per four consecutive inputs.
+    groups: Vec<Group>,
+    /// The CPU has AVX2 and FMA (detected at construction): the fast path
+    /// then runs in vector lanes (same bits as the portable code).
+    avx2: bool,
+    /// `ceil(n/4)` if every input has the same (at most 8), else 0: the
+    /// vector lanes then run a copy with the row length fixed.
+    common_nv: usize,
+    /// Flat tables of the vector lanes.
+    lanes: LaneTables,
     n_basis: usize,
 }
 
@@ -996,40 +677,33 @@ impl SeparableGaussian {
                 b
             })
             .collect();
-        let pairs: Vec<PairParams> = inputs.chunks(2).map(PairParams::new).collect();
-        let lane_inputs = || {
-            inputs
-                .iter()
-                .filter(|b| b.lane)
-                .filter_map(|b| b.uniform.as_ref())
-        };
-        let lane_degree = [
-            lane_inputs()
-                .filter_map(|ug| ug.e1.degree())
-                .max()
-                .unwrap_or(0),
-            lane_inputs()
-                .filter_map(|ug| ug.e2.degree())
-                .max()
-                .unwrap_or(0),
-        ];
-        let n0 = inputs[0].means.len();
-        let all_lane_n = inputs
-            .iter()
-            .all(|b| b.lane && b.means.len() == n0)
-            .then_some(n0);
+        let groups = inputs
+            .chunks(4)
+            .map(|c| {
+                let f: Vec<Option<&FastInput>> = c.iter().map(|b| b.fast.as_ref()).collect();
+                Group::new(&f)
+            })
+            .collect();
         #[cfg(target_arch = "x86_64")]
-        let avx = std::arch::is_x86_feature_detected!("avx");
+        let avx2 = std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("fma");
         #[cfg(not(target_arch = "x86_64"))]
-        let avx = false;
+        let avx2 = false;
+        let nv0 = inputs[0].stride / 4;
+        let common_nv = if nv0 <= 8 && inputs.iter().all(|b| b.stride / 4 == nv0) {
+            nv0
+        } else {
+            0
+        };
+        let lanes = LaneTables::new(&inputs);
         Ok(SeparableGaussian {
             means,
             widths,
             inputs,
-            pairs,
-            lane_degree,
-            all_lane_n,
-            avx,
+            groups,
+            avx2,
+            common_nv,
+            lanes,
             n_basis: offset,
         })
     }
@@ -1094,106 +768,112 @@ impl SeparableGaussian {
         self.means.get(i).map(Vec::len)
     }
 
-    /// Whether input `i` uses the evenly spaced recurrence (for tests and
+    /// Whether input `i` has evenly spaced means with one width, so that
+    /// the scalar recurrence applies off the fast path (for tests and
     /// diagnostics; `false` also if `i >= n_inputs`).
     pub fn is_uniform(&self, i: usize) -> bool {
         self.inputs.get(i).is_some_and(|b| b.uniform.is_some())
     }
 
-    /// [`Basis::eval`] when every input is a lane input with `N` Gaussians
-    /// (the paper's bases): same arithmetic as the general path, with the row
-    /// length known at compile time.
-    #[inline(always)]
-    fn eval_all_lane<const N: usize>(&self, x: &[f64], out: &mut [f64]) {
-        self.eval_all_lane_deg::<N, 0, 0>(x, out);
+    /// Whether input `i` qualifies for the fast path (type docs; inputs
+    /// farther than about `4 s sqrt(2)` from the first mean still leave it at
+    /// evaluation). For tests and diagnostics; `false` also if
+    /// `i >= n_inputs`.
+    pub fn is_fast(&self, i: usize) -> bool {
+        self.inputs.get(i).is_some_and(|b| b.fast.is_some())
     }
 
-    /// [`SeparableGaussian::eval_all_lane`] with the Taylor degrees `D1`,
-    /// `D2` known at compile time (`0`: read them from `lane_degree`).
-    #[inline(always)]
-    fn eval_all_lane_deg<const N: usize, const D1: usize, const D2: usize>(
-        &self,
-        x: &[f64],
-        out: &mut [f64],
-    ) {
-        let [d1, d2] = self.lane_degree;
-        let n_in = self.inputs.len();
-        let x = &x[..n_in];
-        let out = &mut out[..N * n_in];
-        // Pairs in groups: first the kernels of every pair of the group
-        // (independent dependency chains the CPU runs side by side), then
-        // the rows, which depend on them.
-        for (g, group) in self.pairs.chunks(PAIR_GROUP).enumerate() {
-            let mut k = [Kernels::default(); PAIR_GROUP];
-            for (q, (pp, kq)) in group.iter().zip(&mut k).enumerate() {
-                let i0 = 2 * (g * PAIR_GROUP + q);
-                let has1 = i0 + 1 < n_in;
-                let x0 = x[i0];
-                // A missing second input counts as cached (its lane is unused).
-                let x1 = if has1 { x[i0 + 1] } else { 0.0 };
-                let xs = F2::new(x0, x1);
-                kq.x = xs;
-                kq.mask = xs.sgn_value_mask();
-                if kq.mask != 3 {
-                    kq.r = xs.sub(pp.c0).mul(pp.inv_dc);
-                    let magic = F2::splat(ROUND_MAGIC);
-                    kq.rounded = kq.r.max(F2::splat(0.0)).min(pp.nm1).add(magic);
-                    let u = xs.sub(pp.c0.add(kq.rounded.sub(magic).mul(pp.dc)));
-                    let t1 = pp.neg_a.mul(u).mul(u);
-                    let t2 = pp.b.mul(u);
-                    let (e2, e2_inv) = if D2 == 0 {
-                        exp_pair_f2_dyn(d2, t2)
-                    } else {
-                        exp_pair_f2::<D2>(t2)
-                    };
-                    let e1 = if D1 == 0 {
-                        exp_f2(d1, t1)
-                    } else {
-                        exp_taylor_f2::<D1>(t1)
-                    };
-                    kq.e = [e1, e2, e2_inv];
-                }
-            }
-            for (q, (pp, kq)) in group.iter().zip(&k).enumerate() {
-                let i0 = 2 * (g * PAIR_GROUP + q);
-                let (r, rounded, e) = (kq.r, kq.rounded, kq.e);
-                let row: &mut [f64; N] =
-                    (&mut out[i0 * N..i0 * N + N]).try_into().expect("row of N");
-                self.inputs[i0].lane_out::<N>(
-                    kq.x.lo(),
-                    kq.mask & 1 != 0,
-                    r.lo() >= -0.5 && r.lo() <= pp.r_max[0],
-                    rounded.lo_bits(),
-                    [e[0].lo(), e[1].lo(), e[2].lo()],
-                    row,
-                );
-                let i1 = i0 + 1;
-                if i1 < n_in {
-                    let row: &mut [f64; N] =
-                        (&mut out[i1 * N..i1 * N + N]).try_into().expect("row of N");
-                    self.inputs[i1].lane_out::<N>(
-                        kq.x.hi(),
-                        kq.mask & 2 != 0,
-                        r.hi() >= -0.5 && r.hi() <= pp.r_max[1],
-                        rounded.hi_bits(),
-                        [e[0].hi(), e[1].hi(), e[2].hi()],
-                        row,
-                    );
-                }
+    /// [`Basis::eval`] in portable code (the reference for the vector lanes).
+    pub(crate) fn eval_portable(&self, x: &[f64], out: &mut [f64]) {
+        for (b, &xi) in self.inputs.iter().zip(x) {
+            let n = b.means.len();
+            b.eval_portable(xi, &mut out[b.offset..b.offset + n]);
+        }
+    }
+
+    /// [`Basis::eval`] with AVX2 and FMA: the kernels of four inputs per
+    /// vector, then each row (cached copy, fast row, or the scalar paths).
+    ///
+    /// # Safety
+    /// The CPU must support AVX2 and FMA.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    pub(crate) unsafe fn eval_avx2(&self, x: &[f64], out: &mut [f64]) {
+        // SAFETY (every arm): the caller guarantees AVX2 and FMA.
+        unsafe {
+            match self.common_nv {
+                1 => self.eval_avx2_nv::<1>(x, out),
+                2 => self.eval_avx2_nv::<2>(x, out),
+                3 => self.eval_avx2_nv::<3>(x, out),
+                4 => self.eval_avx2_nv::<4>(x, out),
+                5 => self.eval_avx2_nv::<5>(x, out),
+                6 => self.eval_avx2_nv::<6>(x, out),
+                7 => self.eval_avx2_nv::<7>(x, out),
+                8 => self.eval_avx2_nv::<8>(x, out),
+                _ => self.eval_avx2_nv::<0>(x, out),
             }
         }
     }
 
-    /// The paper's case of [`SeparableGaussian::eval_all_lane_deg`] compiled
-    /// with AVX: the same two-lane SSE2 operations, VEX-encoded (three-operand
-    /// forms save the register copies), so the same bits.
+    /// [`SeparableGaussian::eval_avx2`] with every row `NV` vectors long
+    /// (`NV = 0`: rows of any length).
     ///
     /// # Safety
-    /// The CPU must support AVX.
+    /// The CPU must support AVX2 and FMA.
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx")]
-    unsafe fn eval_paper_avx(&self, x: &[f64], out: &mut [f64]) {
-        self.eval_all_lane_deg::<11, 6, 8>(x, out);
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    unsafe fn eval_avx2_nv<const NV: usize>(&self, x: &[f64], out: &mut [f64]) {
+        let n_in = self.inputs.len();
+        let x = &x[..n_in];
+        let out = &mut out[..self.n_basis];
+        let lt = &self.lanes;
+        let (gp, cp, op) = (lt.g.as_ptr(), lt.cached.as_ptr(), out.as_mut_ptr());
+        for (gi, g) in self.groups.iter().enumerate() {
+            let xg = &x[4 * gi..];
+            // SAFETY: the caller guarantees AVX2 and FMA.
+            let (a, b, gate, cached) = unsafe { fast::avx2::kernels(g, xg) };
+            for (l, r) in lt.rows[4 * gi..n_in.min(4 * gi + 4)].iter().enumerate() {
+                if NV > 0 && cached >> l & 1 != 0 {
+                    // x is -1, 0 or 1 (either zero): rows -1, 0, 1 of the table.
+                    let k = (xg[l] + 1.0) as usize;
+                    // SAFETY: AVX2 as above. `LaneTables::new`: the input's
+                    // three cached rows of `4 NV` values start at `r.cached`
+                    // (k <= 2), and its row `out[r.offset..r.offset + n]` lies
+                    // inside `out` (length `n_basis`), the vectors before the
+                    // last covering `4 (NV - 1) < n` of it, `r.tail` the rest.
+                    unsafe {
+                        fast::avx2::copy_nv::<NV>(
+                            cp.add(r.cached + k * 4 * NV),
+                            &r.tail,
+                            op.add(r.offset),
+                        )
+                    }
+                } else if NV > 0 && r.fast && gate >> l & 1 != 0 {
+                    // SAFETY: as above, with the input's `4 NV` values `g_j`
+                    // at `r.g`.
+                    unsafe {
+                        fast::avx2::row_raw::<NV>(
+                            gp.add(r.g),
+                            &r.tail,
+                            a[l],
+                            b[l],
+                            op.add(r.offset),
+                        )
+                    }
+                } else {
+                    let blk = &self.inputs[4 * gi + l];
+                    let row = &mut out[blk.offset..blk.offset + blk.means.len()];
+                    if let (Some(f), true) = (&blk.fast, gate >> l & 1 != 0 && cached >> l & 1 == 0)
+                    {
+                        // SAFETY: as above.
+                        unsafe { fast::avx2::row(f, a[l], b[l], row) };
+                    } else {
+                        blk.eval_scalar(xg[l], row);
+                    }
+                }
+            }
+        }
     }
 
     /// `Y(x)` by the direct formula only (module docs): the reference the fast
@@ -1217,92 +897,18 @@ impl Basis for SeparableGaussian {
         self.n_basis
     }
 
-    /// Inputs in pairs: the kernels `E1, E2, E2^-1` of both inputs of a pair
-    /// side by side in two SIMD lanes, then each row (cached copy, lane
-    /// recurrence, scalar recurrence or direct formula). Does not allocate.
+    /// The fast path with AVX2 lanes when the CPU has them, the same
+    /// operations in portable code otherwise (type docs). Does not allocate.
     #[inline]
     fn eval(&self, x: &[f64], out: &mut [f64]) {
         debug_assert_eq!(x.len(), self.inputs.len());
         debug_assert_eq!(out.len(), self.n_basis);
-        match self.all_lane_n {
-            // The paper's basis (11 per input, s = 3 on a unit grid: Taylor
-            // degrees 6 and 8), fully specialized.
-            Some(11) if self.lane_degree == [6, 8] => {
-                #[cfg(target_arch = "x86_64")]
-                if self.avx {
-                    // SAFETY: `self.avx` says the CPU has AVX.
-                    return unsafe { self.eval_paper_avx(x, out) };
-                }
-                return self.eval_all_lane_deg::<11, 6, 8>(x, out);
-            }
-            Some(11) => return self.eval_all_lane::<11>(x, out),
-            Some(n) if n <= BLOCK_MAX => {
-                return dispatch_block!(n, self, eval_all_lane, (x, out));
-            }
-            _ => {}
+        #[cfg(target_arch = "x86_64")]
+        if self.avx2 {
+            // SAFETY: `self.avx2` says the CPU has AVX2 and FMA.
+            return unsafe { self.eval_avx2(x, out) };
         }
-        let [d1, d2] = self.lane_degree;
-        let n_in = self.inputs.len();
-        let mut i = 0;
-        while i < n_in {
-            let pp = &self.pairs[i / 2];
-            let has1 = i + 1 < n_in;
-            let x0 = x[i];
-            let x1 = if has1 { x[i + 1] } else { 0.0 };
-            // Lanes that need the kernels: lane inputs not on a cached value.
-            let want = [
-                pp.lane[0] && !is_cached_value(x0),
-                has1 && pp.lane[1] && !is_cached_value(x1),
-            ];
-            if !(want[0] || want[1]) {
-                self.inputs[i].eval_scalar_into(x0, out);
-                if has1 {
-                    self.inputs[i + 1].eval_scalar_into(x1, out);
-                }
-                i += 2;
-                continue;
-            }
-            let xs = F2::new(x0, x1);
-            let r = xs.sub(pp.c0).mul(pp.inv_dc);
-            // Nearest mean: clamp to [0, n-1] (NaN -> 0), then round by the
-            // magic constant, whose low mantissa bits are then the index.
-            let magic = F2::splat(ROUND_MAGIC);
-            let rounded = r.max(F2::splat(0.0)).min(pp.nm1).add(magic);
-            let mf = rounded.sub(magic);
-            let u = xs.sub(pp.c0.add(mf.mul(pp.dc)));
-            let t1 = pp.neg_a.mul(u).mul(u);
-            let t2 = pp.b.mul(u);
-            let e1 = exp_f2(d1, t1);
-            let (e2, e2_inv) = exp_pair_f2_dyn(d2, t2);
-            // Lane 0.
-            let b = &self.inputs[i];
-            let rl = r.lo();
-            // Also false for NaN: the direct formula then propagates it.
-            if want[0] && rl >= -0.5 && rl <= pp.r_max[0] {
-                b.lane_row_into(
-                    index_bits(rounded.lo_bits()),
-                    [e1.lo(), e2.lo(), e2_inv.lo()],
-                    out,
-                );
-            } else {
-                b.eval_scalar_into(x0, out);
-            }
-            // Lane 1.
-            if has1 {
-                let b = &self.inputs[i + 1];
-                let rh = r.hi();
-                if want[1] && rh >= -0.5 && rh <= pp.r_max[1] {
-                    b.lane_row_into(
-                        index_bits(rounded.hi_bits()),
-                        [e1.hi(), e2.hi(), e2_inv.hi()],
-                        out,
-                    );
-                } else {
-                    b.eval_scalar_into(x1, out);
-                }
-            }
-            i += 2;
-        }
+        self.eval_portable(x, out);
     }
 }
 
@@ -1543,5 +1149,71 @@ impl Basis for AnyBasis {
             AnyBasis::Separable(b) => b.eval(x, out),
             AnyBasis::Joint(b) => b.eval(x, out),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! Law checked: the AVX2 lanes and the portable code give the same bits
+    //! (same IEEE operations, fused multiply-adds included), on random grids
+    //! and inputs including the cached values, NaN, infinities and inputs off
+    //! the fast path.
+    use proptest::prelude::*;
+
+    use super::{Basis, SeparableGaussian};
+
+    fn input() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            8 => -30.0f64..30.0,
+            1 => Just(0.0),
+            1 => Just(-1.0),
+            1 => Just(1.0),
+            1 => Just(-0.0),
+            1 => Just(f64::NAN),
+            1 => Just(f64::NEG_INFINITY),
+            1 => -1e4f64..1e4,
+        ]
+    }
+
+    proptest! {
+        #[test]
+        fn vector_lanes_equal_portable_code(
+            n_in in 1usize..10,
+            lo in -10.0f64..5.0,
+            span in 0.5f64..20.0,
+            n in 1usize..40,
+            s in 0.2f64..10.0,
+            xs in proptest::collection::vec(input(), 10),
+        ) {
+            let b = SeparableGaussian::uniform_grid(n_in, lo, lo + span, n, s).unwrap();
+            let x = &xs[..n_in];
+            let mut yp = vec![0.0; b.n_basis()];
+            b.eval_portable(x, &mut yp);
+            let mut y = vec![0.0; b.n_basis()];
+            b.eval(x, &mut y);
+            for (j, (p, v)) in yp.iter().zip(&y).enumerate() {
+                prop_assert_eq!(p.to_bits(), v.to_bits(), "Y[{}], x = {:?}", j, x);
+            }
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+                let mut ya = vec![0.0; b.n_basis()];
+                // SAFETY: AVX2 and FMA detected just above.
+                unsafe { b.eval_avx2(x, &mut ya) };
+                for (j, (p, v)) in yp.iter().zip(&ya).enumerate() {
+                    prop_assert_eq!(p.to_bits(), v.to_bits(), "Y[{}], x = {:?}", j, x);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn paper_inputs_take_the_fast_path() {
+        let b = SeparableGaussian::paper(8);
+        assert!((0..8).all(|i| b.is_fast(i)));
+        // Too wide a grid for the Gaussians, too many Gaussians: not fast.
+        let b = SeparableGaussian::uniform_grid(1, -5.0, 5.0, 11, 1.0).unwrap();
+        assert!(!b.is_fast(0) && b.is_uniform(0));
+        let b = SeparableGaussian::uniform_grid(1, -5.0, 5.0, 33, 30.0).unwrap();
+        assert!(!b.is_fast(0) && b.is_uniform(0));
     }
 }

@@ -16,15 +16,16 @@
 //!
 //! **Speed:** [`SeparableGaussian`] (the paper's basis, 132 Gaussians per
 //! control sample) detects evenly spaced means at construction and evaluates
-//! each input by a recurrence around the nearest mean with short Taylor
-//! polynomials instead of one `exp` per Gaussian (two inputs at a time in
-//! SSE2 lanes, the x86_64 baseline), staying within `1e-13` relative of the
-//! direct formula; inputs equal to `-1`, `0` or `1` (`sgn(qd)`) copy rows
-//! cached at construction. Where the CPU has AVX (detected at run time), the
-//! paper's basis runs an AVX-compiled copy and the fused output + weight
-//! step uses AVX intrinsics; every variant performs the same IEEE operations
-//! (no fused multiply-add), so results are bit-identical across CPUs. The
-//! `unsafe` code is confined to the SIMD wrappers and these entry points.
+//! each such input from two exponentials, `y_j = A B^j g_j` with `g_j`
+//! precomputed, instead of one `exp` per Gaussian, staying within `1e-13`
+//! relative of the direct formula; inputs equal to `-1`, `0` or `1`
+//! (`sgn(qd)`) copy rows cached at construction. Where the CPU has AVX2 and
+//! FMA (detected at run time) the kernels of four inputs share a vector and
+//! rows are formed four Gaussians at a time; where it has AVX, the fused
+//! output + weight step uses AVX intrinsics. Every variant performs the same
+//! IEEE operations as its portable twin (fused multiply-adds through
+//! `f64::mul_add`), so results are bit-identical across CPUs (tested). The
+//! `unsafe` code is confined to these SIMD kernels and their entry points.
 //! Evaluation, network output and weight rates never allocate.
 //!
 //! Parameters are validated at construction ([`RbfError`] names the offending
@@ -37,9 +38,9 @@
 
 mod basis;
 mod error;
+mod fast;
 mod law;
 mod net;
-mod simd;
 mod step;
 
 pub use basis::{AnyBasis, Basis, JointGaussian, SeparableGaussian};

@@ -1,6 +1,7 @@
 //! Law checked: every basis evaluates the Gaussians it is defined by.
-//! - The fast SeparableGaussian evaluation (cached sgn rows, evenly spaced
-//!   recurrence with Taylor kernels) stays within 1e-13 relative (plus a
+//! - The fast SeparableGaussian evaluation (cached sgn rows, the two-exponential
+//!   fast path in vector lanes, the scalar recurrence with Taylor kernels)
+//!   stays within 1e-13 relative (plus a
 //!   1e-300 absolute floor for underflowing values) of the direct formula
 //!   y = exp((x - c)^2 * (-(1 / (2 s^2)))) over x in [-50, 50] and random grids.
 //! - Values lie in (0, 1] where nothing underflows, and |Y|_2 <= sqrt(n_basis).
@@ -108,12 +109,12 @@ proptest! {
         check_against_reference(&b, &xs)?;
     }
 
-    /// The specialized all-lane evaluation (the paper's bases: every input
-    /// on the same evenly spaced grid; a fixed-degree copy, an AVX-compiled
-    /// copy when the CPU has AVX) gives the same bits as the general
-    /// per-input path, which a basis with one extra, different input takes.
+    /// An input's row does not depend on the other inputs: the paper's
+    /// bases give the same bits as a basis with one extra, different input
+    /// (which changes what shares a vector with what, and puts a non-fast
+    /// input into a group of fast ones).
     #[test]
-    fn specialized_path_equals_general_path(
+    fn rows_do_not_depend_on_the_other_inputs(
         xs in proptest::collection::vec(
             prop_oneof![
                 -7.0f64..7.0,
@@ -222,7 +223,8 @@ fn paper_basis_shape_means_widths() {
         for i in 0..ni {
             assert_eq!(b.means()[i], expected, "means are -5, -4, ..., 5");
             assert_eq!(b.widths()[i], vec![3.0; 11]);
-            assert!(b.is_uniform(i), "the paper grid must take the fast path");
+            assert!(b.is_uniform(i));
+            assert!(b.is_fast(i), "the paper grid must take the fast path");
         }
     }
 }
@@ -232,7 +234,7 @@ fn paper_basis_golden_values() {
     // Independent values: at x = 0 the Gaussian with mean c is exp(-c^2 / 18);
     // c = 0 gives 1, c = +-3 gives exp(-1/2), c = +-5 gives exp(-25/18).
     // x = 0 is a cached value (direct formula); the other inputs take the
-    // recurrence, checked to 1e-14 relative (the documented bound is 1e-13).
+    // fast path, checked to 1e-14 relative (the documented bound is 1e-13).
     let rel = |a: f64, b: f64| (a - b).abs() <= 1e-14 * b;
     let b = SeparableGaussian::paper(4);
     let x = [0.0, 0.5, 2.25, -3.0];
@@ -331,7 +333,9 @@ fn single_gaussian_and_mixed_widths() {
     )
     .unwrap();
     assert!(!b.is_uniform(0));
+    assert!(!b.is_fast(0));
     assert!(b.is_uniform(1));
+    assert!(b.is_fast(1));
     let mut y = vec![0.0; 6];
     b.eval(&[0.4, 0.4], &mut y);
     for (j, &v) in y.iter().enumerate() {
