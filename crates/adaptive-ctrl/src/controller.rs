@@ -67,7 +67,10 @@ pub trait Controller {
     /// `state_len`, contents on return unspecified) holding the rate.
     /// Implementations may fuse the passes (the NN controller steps its
     /// weights in the same pass that computes its output) but must give the
-    /// same bits as the default. Must not allocate.
+    /// same torque bits as the default and the same state up to the rounding
+    /// of the Euler step ([`NnAdaptive`](crate::NnAdaptive) steps its weights
+    /// by `rbf_net::LearningLaw::output_and_step`, a factored form of the
+    /// same step). Must not allocate.
     #[allow(clippy::too_many_arguments)]
     fn evaluate_and_step(
         &mut self,

@@ -1,6 +1,9 @@
 //! Law checked: `Controller::evaluate_and_step` (the fused sampled-data step
-//! the simulator calls) is bit for bit `evaluate`, then the forward-Euler
-//! update `state += Ts * rate`, then `project_state` — over several samples,
+//! the simulator calls) gives bit for bit the torque of `evaluate`, and the
+//! state of the forward-Euler update `state += Ts * rate` then
+//! `project_state` to rounding (the NN weights step in the learning law's
+//! factored form; `rbf-net` checks that form bit for bit) — over several
+//! samples, each from the same state on both paths,
 //! for every paper variant (run-time dispatched and static), and for the NN
 //! controller under every learning law (gradient, e- and sigma-modification
 //! with scalar and diagonal `eta`, projection with a bound that is hit, dead
@@ -28,8 +31,17 @@ fn sample() -> impl Strategy<Value = Sample> {
     (a(), a(), a(), a(), a())
 }
 
+/// The states agree to rounding: `|a - b| <= 1e-14 (1 + |a|)` elementwise
+/// (the two Euler forms differ by a few ulp of terms of order one here).
+fn state_close(a: &[f64], b: &[f64]) -> bool {
+    a.iter()
+        .zip(b)
+        .all(|(x, y)| (x - y).abs() <= 1e-14 * (1.0 + x.abs()))
+}
+
 /// Run `samples` through both paths from the same initial state (perturbed
-/// so that no weight is trivially zero); compare torque and state bitwise.
+/// so that no weight is trivially zero); compare the torque bitwise and the
+/// state to rounding, then continue both from the first path's state.
 fn check<C: Controller + Clone>(
     ctrl: &C,
     samples: &[Sample],
@@ -58,7 +70,8 @@ fn check<C: Controller + Clone>(
         a.project_state(&mut s_a);
         b.evaluate_and_step(t, meas, reference, ts, &mut s_b, &mut u_b, &mut rate_b);
         prop_assert_eq!(bits(&u_a), bits(&u_b), "torque, sample {}", k);
-        prop_assert_eq!(bits(&s_a), bits(&s_b), "state, sample {}", k);
+        prop_assert!(state_close(&s_a, &s_b), "state, sample {}", k);
+        s_b.copy_from_slice(&s_a);
     }
     Ok(())
 }
@@ -141,7 +154,8 @@ proptest! {
     }
 }
 
-/// Teeth: the comparison sees a step with a different `Ts`.
+/// Teeth: the comparisons see a step with a different `Ts` (bitwise at a
+/// relative change of 1e-12, and `state_close` at 1e-6).
 #[test]
 fn comparison_detects_a_different_step() {
     let ctrl = paper::controller(PaperVariant::Nn).unwrap();
@@ -161,4 +175,8 @@ fn comparison_detects_a_different_step() {
     a.evaluate_and_step(0.0, m, r, 1e-4, &mut s_a, &mut u, &mut r_a);
     b.evaluate_and_step(0.0, m, r, 1e-4 * (1.0 + 1e-12), &mut s_b, &mut u, &mut r_b);
     assert_ne!(bits(&s_a), bits(&s_b));
+    let (mut s_a, mut s_b) = (vec![0.1; n], vec![0.1; n]);
+    a.evaluate_and_step(0.0, m, r, 0.05, &mut s_a, &mut u, &mut r_a);
+    b.evaluate_and_step(0.0, m, r, 0.05 * (1.0 + 1e-6), &mut s_b, &mut u, &mut r_b);
+    assert!(!state_close(&s_a, &s_b));
 }

@@ -126,8 +126,12 @@ pub trait LearningLaw {
     /// shape as `weights`; its contents on return are unspecified). The
     /// leakage laws ([`Gradient`], [`EModification`], [`SigmaModification`],
     /// and [`DeadZone`], [`AnyLaw`] around them) override it with one pass that
-    /// reads and writes each weight once, without touching `rate_scratch`; the
-    /// results are bit-identical to the default. Must not allocate.
+    /// reads and writes each weight once, without touching `rate_scratch`: the
+    /// output has the same bits as the default's, and the step is the same
+    /// forward-Euler step in factored form, `Theta (1 - ts eta c) + (ts eta
+    /// e_f^T) Y` elementwise (`c` the law's leakage), which agrees with
+    /// `weights + ts * rate` to a few ulp (tested) at half the arithmetic.
+    /// Must not allocate.
     fn output_and_step(
         &self,
         y: &[f64],
@@ -345,11 +349,10 @@ fn fused_kernel(
     fused_contig(eta, y, e_f, c, w, ld_w, o, ld_o, out_output);
 }
 
-/// The fused output + rate + Euler pass ([`crate::step`]) for dense views
-/// (row stride 1, column stride `n`); other views take [`fused_kernel`] into
-/// `rate_scratch` and the Euler update. Bit-identical either way. The laws
-/// that use it have no projection, so none is applied.
-#[allow(clippy::too_many_arguments)]
+/// The fused output + factored Euler pass ([`crate::step`]): one pass with
+/// AVX where available for dense views (row stride 1, column stride `n`), the
+/// element-wise pass for other views. Same bits either way. The laws that use
+/// it have no projection, so none is applied.
 #[inline]
 fn fused_step_kernel(
     eta: &LearningRate,
@@ -359,37 +362,21 @@ fn fused_step_kernel(
     ts: f64,
     weights: MatMut<'_, f64>,
     out_output: &mut [f64],
-    mut rate_scratch: MatMut<'_, f64>,
 ) {
     let (n, m) = (y.len(), e_f.len());
     debug_assert_eq!(out_output.len(), m);
     debug_assert_eq!((weights.nrows(), weights.ncols()), (n, m));
+    let form = crate::step::RateForm::new(eta, c);
     let dense = weights.row_stride() == 1 && (m <= 1 || weights.col_stride() == n as isize);
     if !dense || n == 0 || m == 0 {
-        fused_kernel(
-            eta,
-            y,
-            e_f,
-            c,
-            weights.as_ref(),
-            out_output,
-            rate_scratch.as_mut(),
-        );
-        axpy(ts, rate_scratch.as_ref(), weights);
+        crate::step::step_strided(form, y, e_f, ts, weights, out_output);
         return;
     }
     // SAFETY: the view has row stride 1 and (for m > 1) column stride exactly
     // `n`, so its elements are exactly the `n m` consecutive elements from the
     // base pointer; it is borrowed mutably (exclusively) for the slice's life.
     let w = unsafe { core::slice::from_raw_parts_mut(weights.as_ptr_mut(), n * m) };
-    crate::step::step_dense(
-        crate::step::RateForm::new(eta, c),
-        y,
-        e_f,
-        ts,
-        w,
-        out_output,
-    );
+    crate::step::step_dense(form, y, e_f, ts, w, out_output);
 }
 
 /// `<A, B>_F = sum_ij A_ij B_ij` (column-major order).
@@ -513,18 +500,9 @@ impl LearningLaw for Gradient {
         ts: f64,
         weights: MatMut<'_, f64>,
         out_output: &mut [f64],
-        rate_scratch: MatMut<'_, f64>,
+        _rate_scratch: MatMut<'_, f64>,
     ) {
-        fused_step_kernel(
-            &self.eta,
-            y,
-            e_f,
-            None,
-            ts,
-            weights,
-            out_output,
-            rate_scratch,
-        );
+        fused_step_kernel(&self.eta, y, e_f, None, ts, weights, out_output);
     }
 
     fn check_dims(&self, n_basis: usize) -> Result<(), RbfError> {
@@ -596,19 +574,10 @@ impl LearningLaw for EModification {
         ts: f64,
         weights: MatMut<'_, f64>,
         out_output: &mut [f64],
-        rate_scratch: MatMut<'_, f64>,
+        _rate_scratch: MatMut<'_, f64>,
     ) {
         let c = self.delta * norm2(e_f);
-        fused_step_kernel(
-            &self.eta,
-            y,
-            e_f,
-            Some(c),
-            ts,
-            weights,
-            out_output,
-            rate_scratch,
-        );
+        fused_step_kernel(&self.eta, y, e_f, Some(c), ts, weights, out_output);
     }
 
     fn check_dims(&self, n_basis: usize) -> Result<(), RbfError> {
@@ -684,19 +653,10 @@ impl LearningLaw for SigmaModification {
         ts: f64,
         weights: MatMut<'_, f64>,
         out_output: &mut [f64],
-        rate_scratch: MatMut<'_, f64>,
+        _rate_scratch: MatMut<'_, f64>,
     ) {
         let sigma = Some(self.sigma);
-        fused_step_kernel(
-            &self.eta,
-            y,
-            e_f,
-            sigma,
-            ts,
-            weights,
-            out_output,
-            rate_scratch,
-        );
+        fused_step_kernel(&self.eta, y, e_f, sigma, ts, weights, out_output);
     }
 
     fn check_dims(&self, n_basis: usize) -> Result<(), RbfError> {

@@ -12,7 +12,9 @@
 //! sample or inside the ODE); its one stepping method,
 //! [`LearningLaw::output_and_step`], is the forward-Euler update at the
 //! sample fused into the pass that computes the output (AVX when the CPU has
-//! it), bit-identical to stepping the rate.
+//! it): for the leakage laws the step is taken in factored form,
+//! `Theta (1 - ts eta c) + (ts eta e_f^T) Y`, equal to stepping the rate up
+//! to rounding.
 //!
 //! **Speed:** [`SeparableGaussian`] (the paper's basis, 132 Gaussians per
 //! control sample) detects evenly spaced means at construction and evaluates

@@ -1,19 +1,24 @@
 //! The fused sampled-data pass: network output, weight rate and one forward
 //! Euler step of the weights, reading and writing each weight once.
 //!
-//! For column `j` and basis function `i` (old weight `t = Theta_ij`):
+//! For column `j` and basis function `i` (old weight `t = Theta_ij`), with
+//! `g_i = ts eta_i`:
 //!
 //! ```text
-//! out_j  += t * y_i                        (four accumulators, as `dot`)
-//! r       = eta_i * (y_i e_j - c * t)      (or eta_i * (y_i e_j) without leakage)
-//! Theta_ij = t + ts * r
+//! out_j    += t * y_i                        (four accumulators, as `dot`)
+//! Theta_ij  = a_i * t + b_ij * y_i,   a_i = 1 - g_i c,  b_ij = g_i e_j
+//! Theta_ij  = t + b_ij * y_i                 (no leakage)
 //! ```
 //!
-//! exactly the operations, in exactly the order, of `network_output`, the
-//! law's `weight_rate` and the element-wise Euler update `w += ts * r`, so the
-//! result has the same bits as those three separate passes. The AVX version
-//! (chosen at run time) performs the same IEEE operations four lanes at a
-//! time (lane `l` is accumulator `l`; no fused multiply-add).
+//! The output has the operations and order of `network_output` (same bits);
+//! the update is the forward-Euler step `t + ts eta_i (y_i e_j - c t)` of the
+//! law's rate in factored form: three operations per weight instead of six,
+//! equal to `w += ts * rate` up to rounding (a few ulp; tested). For a
+//! scalar `eta`, `a` and `b_j` are computed once per column. The rate-only
+//! pass (`rate_dense`) is `eta_i * (y_i e_j - c t)`, exactly as `weight_rate`.
+//! The AVX version (chosen at run time) performs the same IEEE operations
+//! four lanes at a time (lane `l` is accumulator `l`; no fused multiply-add),
+//! so both versions give the same bits.
 
 use crate::law::LearningRate;
 
@@ -43,9 +48,9 @@ impl<'a> RateForm<'a> {
 }
 
 /// One column, portable: returns `sum_i t_i y_i` (association of `dot`) and
-/// replaces each `t_i` by `t_i + ts * rate(i, y_i, t_i)`.
+/// replaces each `t_i` by `update(i, y_i, t_i)`.
 #[inline(always)]
-fn step_col(y: &[f64], th: &mut [f64], ts: f64, rate: impl Fn(usize, f64, f64) -> f64) -> f64 {
+fn step_col(y: &[f64], th: &mut [f64], update: impl Fn(usize, f64, f64) -> f64) -> f64 {
     let n = y.len();
     let (y, th) = (&y[..n], &mut th[..n]);
     let n4 = n / 4 * 4;
@@ -56,14 +61,14 @@ fn step_col(y: &[f64], th: &mut [f64], ts: f64, rate: impl Fn(usize, f64, f64) -
         for l in 0..4 {
             let t = tc[l];
             s[l] += t * yc[l];
-            tc[l] = t + ts * rate(4 * k + l, yc[l], t);
+            tc[l] = update(4 * k + l, yc[l], t);
         }
     }
     let mut tail = 0.0;
     for (k, (&yi, ti)) in yr.iter().zip(tr.iter_mut()).enumerate() {
         let t = *ti;
         tail += t * yi;
-        *ti = t + ts * rate(n4 + k, yi, t);
+        *ti = update(n4 + k, yi, t);
     }
     ((s[0] + s[1]) + (s[2] + s[3])) + tail
 }
@@ -84,17 +89,65 @@ fn step_dense_portable(
         .zip(w.chunks_exact_mut(n))
     {
         *r = match form {
-            RateForm::ScalarLeak { h, c } => step_col(y, th, ts, |_, yi, t| h * (yi * ej - c * t)),
-            RateForm::Scalar { h } => step_col(y, th, ts, |_, yi, _| h * (yi * ej)),
+            RateForm::ScalarLeak { h, c } => {
+                let g = ts * h;
+                let (a, b) = (1.0 - g * c, g * ej);
+                step_col(y, th, |_, yi, t| a * t + b * yi)
+            }
+            RateForm::Scalar { h } => {
+                let b = ts * h * ej;
+                step_col(y, th, |_, yi, t| t + b * yi)
+            }
             RateForm::DiagLeak { d, c } => {
                 let d = &d[..n];
-                step_col(y, th, ts, |i, yi, t| d[i] * (yi * ej - c * t))
+                step_col(y, th, |i, yi, t| {
+                    let g = ts * d[i];
+                    (1.0 - g * c) * t + (g * ej) * yi
+                })
             }
             RateForm::Diag { d } => {
                 let d = &d[..n];
-                step_col(y, th, ts, |i, yi, _| d[i] * (yi * ej))
+                step_col(y, th, |i, yi, t| t + (ts * d[i] * ej) * yi)
             }
         };
+    }
+}
+
+/// The factored Euler update of one weight for any view (module docs):
+/// the same operations as the dense passes, matched per element.
+#[inline]
+fn update_one(form: RateForm<'_>, ts: f64, ej: f64, i: usize, yi: f64, t: f64) -> f64 {
+    match form {
+        RateForm::ScalarLeak { h, c } => {
+            let g = ts * h;
+            (1.0 - g * c) * t + (g * ej) * yi
+        }
+        RateForm::Scalar { h } => t + (ts * h * ej) * yi,
+        RateForm::DiagLeak { d, c } => {
+            let g = ts * d[i];
+            (1.0 - g * c) * t + (g * ej) * yi
+        }
+        RateForm::Diag { d } => t + (ts * d[i] * ej) * yi,
+    }
+}
+
+/// The fused pass for any view (row and column strides arbitrary): the output
+/// by [`crate::network_output`] (same association as the dense pass), then
+/// the factored update of every weight. Same bits as [`step_dense`].
+pub(crate) fn step_strided(
+    form: RateForm<'_>,
+    y: &[f64],
+    e_f: &[f64],
+    ts: f64,
+    mut weights: faer::MatMut<'_, f64>,
+    out_output: &mut [f64],
+) {
+    crate::network_output(weights.as_ref(), y, out_output);
+    for (j, &ej) in e_f.iter().enumerate() {
+        for (i, &yi) in y.iter().enumerate() {
+            let t = weights[(i, j)];
+            weights[(i, j)] = update_one(form, ts, ej, i, yi, t);
+        }
     }
 }
 
@@ -133,11 +186,17 @@ mod avx {
         debug_assert!(!DIAG || d.len() >= n);
         let n4 = n / 4 * 4;
         let (yp, dp) = (y.as_ptr(), d.as_ptr());
-        let (hv, cv, ev, tsv) = (
+        // Scalar eta, step: a = 1 - (ts h) c, b = (ts h) e_j once per column.
+        let g = ts * h;
+        let (a, b) = (1.0 - g * c, g * ej);
+        let (hv, cv, ev, tsv, av, bv, one) = (
             _mm256_set1_pd(h),
             _mm256_set1_pd(c),
             _mm256_set1_pd(ej),
             _mm256_set1_pd(ts),
+            _mm256_set1_pd(a),
+            _mm256_set1_pd(b),
+            _mm256_set1_pd(1.0),
         );
         let mut acc = _mm256_setzero_pd();
         let mut i = 0;
@@ -145,22 +204,35 @@ mod avx {
             // SAFETY: i + 4 <= n4 <= n; y, tp, op (and d when DIAG) hold n.
             let (yv, tv) = unsafe { (_mm256_loadu_pd(yp.add(i)), _mm256_loadu_pd(tp.add(i))) };
             acc = _mm256_add_pd(acc, _mm256_mul_pd(tv, yv));
-            let inner = if LEAK {
-                _mm256_sub_pd(_mm256_mul_pd(yv, ev), _mm256_mul_pd(cv, tv))
-            } else {
-                _mm256_mul_pd(yv, ev)
-            };
             // SAFETY: as above.
-            let eta = if DIAG {
+            let dv = if DIAG {
                 unsafe { _mm256_loadu_pd(dp.add(i)) }
             } else {
                 hv
             };
-            let r = _mm256_mul_pd(eta, inner);
             let v = if STEP {
-                _mm256_add_pd(tv, _mm256_mul_pd(tsv, r))
+                // a t + b y (LEAK) or t + b y, with per-element a, b for DIAG.
+                let (av, bv) = if DIAG {
+                    let gv = _mm256_mul_pd(tsv, dv);
+                    (
+                        _mm256_sub_pd(one, _mm256_mul_pd(gv, cv)),
+                        _mm256_mul_pd(gv, ev),
+                    )
+                } else {
+                    (av, bv)
+                };
+                if LEAK {
+                    _mm256_add_pd(_mm256_mul_pd(av, tv), _mm256_mul_pd(bv, yv))
+                } else {
+                    _mm256_add_pd(tv, _mm256_mul_pd(bv, yv))
+                }
             } else {
-                r
+                let inner = if LEAK {
+                    _mm256_sub_pd(_mm256_mul_pd(yv, ev), _mm256_mul_pd(cv, tv))
+                } else {
+                    _mm256_mul_pd(yv, ev)
+                };
+                _mm256_mul_pd(dv, inner)
             };
             // SAFETY: as above; `op` is exclusively ours (caller).
             unsafe { _mm256_storeu_pd(op.add(i), v) };
@@ -175,10 +247,20 @@ mod avx {
             let t = unsafe { *tp.add(i) };
             tail += t * yi;
             let eta = if DIAG { d[i] } else { h };
-            let inner = if LEAK { yi * ej - c * t } else { yi * ej };
-            let r = eta * inner;
+            let v = if STEP {
+                let (a, b) = if DIAG {
+                    let g = ts * eta;
+                    (1.0 - g * c, g * ej)
+                } else {
+                    (a, b)
+                };
+                if LEAK { a * t + b * yi } else { t + b * yi }
+            } else {
+                let inner = if LEAK { yi * ej - c * t } else { yi * ej };
+                eta * inner
+            };
             // SAFETY: as above.
-            unsafe { *op.add(i) = if STEP { t + ts * r } else { r } };
+            unsafe { *op.add(i) = v };
         }
         ((s[0] + s[1]) + (s[2] + s[3])) + tail
     }
@@ -335,7 +417,8 @@ pub(crate) fn rate_dense(
 #[cfg(test)]
 mod tests {
     //! The AVX pass and the portable pass give the same bits, and both equal
-    //! output + rate + Euler done separately.
+    //! the output and the factored Euler step done separately, which is the
+    //! Euler step of the rate to a few ulp.
     use super::*;
 
     fn lcg(seed: &mut u64) -> f64 {
@@ -359,21 +442,38 @@ mod tests {
                     for c in [None, Some(0.37)] {
                         let ts = 1e-4;
                         let form = RateForm::new(eta, c);
-                        // Separate: output, rate, Euler.
+                        // Separate: output (dot), factored Euler step; and
+                        // the Euler step of the rate, `t + ts r`.
                         let mut out_ref = vec![0.0; m];
                         let mut w_ref = w0.clone();
+                        let mut w_rate = w0.clone();
+                        let mut scale = vec![0.0; n * m];
                         for j in 0..m {
                             let col = &w0[j * n..(j + 1) * n];
                             out_ref[j] = crate::net::dot(col, &y);
                             for i in 0..n {
                                 let t = col[i];
+                                let g = ts * eta.get(i);
+                                w_ref[j * n + i] = match c {
+                                    Some(c) => (1.0 - g * c) * t + (g * e[j]) * y[i],
+                                    None => t + (g * e[j]) * y[i],
+                                };
                                 let inner = match c {
                                     Some(c) => y[i] * e[j] - c * t,
                                     None => y[i] * e[j],
                                 };
-                                let r = eta.get(i) * inner;
-                                w_ref[j * n + i] = t + ts * r;
+                                w_rate[j * n + i] = t + ts * (eta.get(i) * inner);
+                                scale[j * n + i] = t.abs()
+                                    + ts * eta.get(i)
+                                        * ((y[i] * e[j]).abs() + c.unwrap_or(0.0) * t.abs());
                             }
+                        }
+                        for k in 0..n * m {
+                            let d = (w_ref[k] - w_rate[k]).abs();
+                            assert!(
+                                d <= 4.0 * f64::EPSILON * scale[k],
+                                "factored vs rate step: {d:e}"
+                            );
                         }
                         let mut out_p = vec![0.0; m];
                         let mut w_p = w0.clone();

@@ -3,9 +3,12 @@
 //! sigma-modification with scalar and diagonal `eta`, projection, dead zone,
 //! `AnyLaw` and a law that keeps the default), for contiguous, padded
 //! (owned `Mat`) and strided (row-major) views; and the output is
-//! `Theta^T Y` (eq. 19) to rounding. Likewise `output_and_step` (output, then
-//! the forward-Euler step `Theta += Ts * rate` and `project`) equals
-//! `output_and_rate`, the element-wise update and `project`, bit for bit.
+//! `Theta^T Y` (eq. 19) to rounding. Likewise `output_and_step` gives the
+//! output of `network_output` bit for bit and steps the weights: for the
+//! leakage laws (and the dead zone and `AnyLaw` around them) by the factored
+//! forward-Euler step `(1 - ts eta_i c) t + (ts eta_i e_j) y_i`, bit for bit,
+//! which equals `t + ts * rate` to a few ulp; for the others (projection, a
+//! law with the defaults) by `t + ts * rate` and `project`, bit for bit.
 
 use faer::{Mat, MatMut, MatRef};
 use proptest::prelude::*;
@@ -88,9 +91,24 @@ fn fused_all(
     res
 }
 
+/// How a law takes its forward-Euler step.
+#[derive(Clone, Copy)]
+enum Step<'a> {
+    /// `t + ts * rate`, then `project` (the trait's default).
+    Rate,
+    /// The factored form with this `eta` and leakage `c` (`None`: gradient).
+    Factored(&'a LearningRate, Option<f64>),
+}
+
+/// `|e|_2` as the laws compute it (sum of squares in order, then `sqrt`).
+fn norm(e: &[f64]) -> f64 {
+    e.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
 /// Forward-Euler step by separate calls: (output, stepped weights column-major).
 fn stepped_separately(
     law: &impl LearningLaw,
+    how: Step<'_>,
     y: &[f64],
     e: &[f64],
     th: &[f64],
@@ -100,7 +118,24 @@ fn stepped_separately(
     let (o, r) = separate(law, y, e, th);
     let mut w: Vec<f64> = th.iter().zip(&r).map(|(&t, &r)| t + ts * r).collect();
     law.project(MatMut::from_column_major_slice_mut(&mut w, n, m));
-    (o, w)
+    let Step::Factored(eta, c) = how else {
+        return (o, w);
+    };
+    let mut wf = th.to_vec();
+    for j in 0..m {
+        for i in 0..n {
+            let (t, g) = (th[j * n + i], ts * eta.get(i));
+            let v = match c {
+                Some(c) => (1.0 - g * c) * t + (g * e[j]) * y[i],
+                None => t + (g * e[j]) * y[i],
+            };
+            // The same step as the rate's, to a few ulp of its terms.
+            let scale = t.abs() + g * ((y[i] * e[j]).abs() + c.unwrap_or(0.0) * t.abs());
+            assert!((v - w[j * n + i]).abs() <= 4.0 * f64::EPSILON * scale);
+            wf[j * n + i] = v;
+        }
+    }
+    (o, wf)
 }
 
 /// `output_and_step` through the three kinds of views, column-major results.
@@ -150,9 +185,15 @@ fn stepped_all(
     res
 }
 
-fn check(law: &impl LearningLaw, y: &[f64], e: &[f64], th: &[f64]) -> Result<(), TestCaseError> {
+fn check(
+    law: &impl LearningLaw,
+    how: Step<'_>,
+    y: &[f64],
+    e: &[f64],
+    th: &[f64],
+) -> Result<(), TestCaseError> {
     for ts in [1e-4, 0.3] {
-        let (o, w) = stepped_separately(law, y, e, th, ts);
+        let (o, w) = stepped_separately(law, how, y, e, th, ts);
         for (fo, fw) in stepped_all(law, y, e, th, ts) {
             prop_assert_eq!(bits(&fo), bits(&o));
             prop_assert_eq!(bits(&fw), bits(&w));
@@ -199,23 +240,30 @@ proptest! {
             let g = Gradient::new(eta.clone()).unwrap();
             let em = EModification::new(eta.clone(), delta).unwrap();
             let sm = SigmaModification::new(eta.clone(), sigma).unwrap();
-            check(&g, &y, &e, &th)?;
-            check(&em, &y, &e, &th)?;
-            check(&sm, &y, &e, &th)?;
-            check(&Plain(g.clone()), &y, &e, &th)?;
+            let (fg, fem, fsm) = (
+                Step::Factored(&eta, None),
+                Step::Factored(&eta, Some(delta * norm(&e))),
+                Step::Factored(&eta, Some(sigma)),
+            );
+            // Inside the dead zone nothing adapts: `t + ts * (-0.0)` is `t`.
+            let dead = |f| if norm(&e) <= d0 { Step::Rate } else { f };
+            check(&g, fg, &y, &e, &th)?;
+            check(&em, fem, &y, &e, &th)?;
+            check(&sm, fsm, &y, &e, &th)?;
+            check(&Plain(g.clone()), Step::Rate, &y, &e, &th)?;
             let proj = Projection::new(em.clone(), bound).unwrap();
-            check(&proj, &y, &e, &th)?;
+            check(&proj, Step::Rate, &y, &e, &th)?;
             let dz = DeadZone::new(sm.clone(), d0).unwrap();
-            check(&dz, &y, &e, &th)?;
-            let any: [AnyLaw; 5] = [
-                g.clone().into(),
-                em.clone().into(),
-                sm.clone().into(),
-                Projection::new(AnyLaw::from(g.clone()), bound).unwrap().into(),
-                DeadZone::new(AnyLaw::from(em.clone()), d0).unwrap().into(),
+            check(&dz, dead(fsm), &y, &e, &th)?;
+            let any: [(AnyLaw, Step<'_>); 5] = [
+                (g.clone().into(), fg),
+                (em.clone().into(), fem),
+                (sm.clone().into(), fsm),
+                (Projection::new(AnyLaw::from(g.clone()), bound).unwrap().into(), Step::Rate),
+                (DeadZone::new(AnyLaw::from(em.clone()), d0).unwrap().into(), dead(fem)),
             ];
-            for l in &any {
-                check(l, &y, &e, &th)?;
+            for (l, how) in &any {
+                check(l, *how, &y, &e, &th)?;
             }
         }
     }
@@ -224,7 +272,8 @@ proptest! {
 /// Teeth: the comparison sees a wrong output (the check is able to fail).
 #[test]
 fn comparison_detects_a_changed_output() {
-    let law = Gradient::new(LearningRate::Scalar(0.5)).unwrap();
+    let eta = LearningRate::Scalar(0.5);
+    let law = Gradient::new(eta.clone()).unwrap();
     let (y, e, th) = ([0.5, 0.25, 1.0], [1.0], [0.1, -0.2, 0.3]);
     let (o, _) = separate(&law, &y, &e, &th);
     let mut th2 = th;
@@ -232,7 +281,7 @@ fn comparison_detects_a_changed_output() {
     let f = fused_all(&law, &y, &e, &th2);
     assert_ne!(bits(&f[0].0), bits(&o));
     // The stepped weights see a changed step.
-    let (_, w) = stepped_separately(&law, &y, &e, &th, 1e-3);
+    let (_, w) = stepped_separately(&law, Step::Factored(&eta, None), &y, &e, &th, 1e-3);
     let s = stepped_all(&law, &y, &e, &th, 1e-3 * (1.0 + 1e-9));
     assert_ne!(bits(&s[0].1), bits(&w));
     // Paper-sized golden: Theta^T Y by hand, 0.1*0.5 - 0.2*0.25 + 0.3*1 = 0.3.

@@ -76,15 +76,21 @@ fn fro(theta: &[f64], n: usize) -> f64 {
     frobenius_norm(MatRef::from_column_major_slice(theta, n, theta.len() / n))
 }
 
-/// Euler step exactly as the simulator does it.
+/// Euler step exactly as the simulator does it (`output_and_step`: the
+/// leakage laws' factored form, `t + ts * rate` and `project` otherwise).
 fn euler(law: &impl LearningLaw, ts: f64, y: &[f64], e: &[f64], theta: &mut [f64]) {
-    let r = rate(law, y, e, theta);
-    for (t, r) in theta.iter_mut().zip(&r) {
-        *t += ts * r;
-    }
     let n = y.len();
     let m = e.len();
-    law.project(MatMut::from_column_major_slice_mut(theta, n, m));
+    let mut out = vec![0.0; m];
+    let mut scratch = vec![0.0; n * m];
+    law.output_and_step(
+        y,
+        e,
+        ts,
+        MatMut::from_column_major_slice_mut(theta, n, m),
+        &mut out,
+        MatMut::from_column_major_slice_mut(&mut scratch, n, m),
+    );
 }
 
 fn close(a: &[f64], b: &[f64], tol: f64) -> bool {

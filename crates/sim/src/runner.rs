@@ -436,7 +436,7 @@ where
             };
         // 4 and 7. control: the torque goes straight into the plant's held
         // input; the adaptive state takes its forward-Euler step (and
-        // projection) in the same call, bit-identical to evaluate + update.
+        // projection) in the same call (the torque bit-identical to evaluate).
         let plant = self.ode.plant();
         let u = &mut self.ode.u;
         self.controller.evaluate_and_step(
