@@ -1206,6 +1206,43 @@ mod tests {
         }
     }
 
+    /// Rows of different lengths (the vector lanes' general path), the same
+    /// comparison.
+    #[test]
+    fn mixed_row_lengths_equal_portable_code() {
+        let grid = |lo: f64, hi: f64, n: usize| -> Vec<f64> {
+            (0..n)
+                .map(|j| lo + (hi - lo) * j as f64 / (n - 1) as f64)
+                .collect()
+        };
+        let means = vec![
+            grid(-5.0, 5.0, 11),
+            grid(-1.0, 1.0, 5),
+            grid(-2.0, 2.0, 3),
+            grid(0.0, 4.0, 17),
+            grid(-3.0, 3.0, 7),
+        ];
+        let widths: Vec<Vec<f64>> = means.iter().map(|m| vec![1.5; m.len()]).collect();
+        let b = SeparableGaussian::new(means, widths).unwrap();
+        assert!((0..5).all(|i| b.is_fast(i)));
+        for k in 0..200 {
+            let x: Vec<f64> = (0..5)
+                .map(|i| 6.0 * ((k * 5 + i) as f64 * 0.618).sin())
+                .collect();
+            let x = if k % 10 == 0 {
+                vec![1.0, 0.0, -1.0, x[3], f64::NAN]
+            } else {
+                x
+            };
+            let (mut yp, mut y) = (vec![0.0; b.n_basis()], vec![0.0; b.n_basis()]);
+            b.eval_portable(&x, &mut yp);
+            b.eval(&x, &mut y);
+            for (p, v) in yp.iter().zip(&y) {
+                assert_eq!(p.to_bits(), v.to_bits(), "x = {x:?}");
+            }
+        }
+    }
+
     #[test]
     fn paper_inputs_take_the_fast_path() {
         let b = SeparableGaussian::paper(8);
