@@ -449,6 +449,58 @@ fn check_nonneg(field: &'static str, v: f64) -> Result<(), RbfError> {
 // Laws.
 // ---------------------------------------------------------------------------
 
+/// `LearningLaw` for a leakage law `Theta' = eta (Y e_f^T - c Theta)`: the
+/// three passes share the kernels and differ only in the leakage `c`
+/// (`None` for the gradient law), computed by `$leak` from the law and `e_f`.
+macro_rules! leakage_law {
+    ($ty:ty, |$law:ident, $e:ident| $leak:expr) => {
+        impl LearningLaw for $ty {
+            #[inline]
+            fn weight_rate(
+                &self,
+                y: &[f64],
+                e_f: &[f64],
+                weights: MatRef<'_, f64>,
+                out: MatMut<'_, f64>,
+            ) {
+                let ($law, $e) = (self, e_f);
+                rate_kernel(&self.eta, y, e_f, $leak, weights, out);
+            }
+
+            #[inline]
+            fn output_and_rate(
+                &self,
+                y: &[f64],
+                e_f: &[f64],
+                weights: MatRef<'_, f64>,
+                out_output: &mut [f64],
+                out_rate: MatMut<'_, f64>,
+            ) {
+                let ($law, $e) = (self, e_f);
+                fused_kernel(&self.eta, y, e_f, $leak, weights, out_output, out_rate);
+            }
+
+            #[inline]
+            fn output_and_step(
+                &self,
+                y: &[f64],
+                e_f: &[f64],
+                ts: f64,
+                weights: MatMut<'_, f64>,
+                out_output: &mut [f64],
+                _rate_scratch: MatMut<'_, f64>,
+            ) {
+                let ($law, $e) = (self, e_f);
+                fused_step_kernel(&self.eta, y, e_f, $leak, ts, weights, out_output);
+            }
+
+            fn check_dims(&self, n_basis: usize) -> Result<(), RbfError> {
+                self.eta.check_dims(n_basis)
+            }
+        }
+    };
+}
+
 /// Plain gradient law (eq. 21): `Theta' = eta Y e_f^T`.
 ///
 /// Without a leakage term the weights can drift without bound when `Y` is not
@@ -474,41 +526,7 @@ impl Gradient {
     }
 }
 
-impl LearningLaw for Gradient {
-    #[inline]
-    fn weight_rate(&self, y: &[f64], e_f: &[f64], weights: MatRef<'_, f64>, out: MatMut<'_, f64>) {
-        rate_kernel(&self.eta, y, e_f, None, weights, out);
-    }
-
-    #[inline]
-    fn output_and_rate(
-        &self,
-        y: &[f64],
-        e_f: &[f64],
-        weights: MatRef<'_, f64>,
-        out_output: &mut [f64],
-        out_rate: MatMut<'_, f64>,
-    ) {
-        fused_kernel(&self.eta, y, e_f, None, weights, out_output, out_rate);
-    }
-
-    #[inline]
-    fn output_and_step(
-        &self,
-        y: &[f64],
-        e_f: &[f64],
-        ts: f64,
-        weights: MatMut<'_, f64>,
-        out_output: &mut [f64],
-        _rate_scratch: MatMut<'_, f64>,
-    ) {
-        fused_step_kernel(&self.eta, y, e_f, None, ts, weights, out_output);
-    }
-
-    fn check_dims(&self, n_basis: usize) -> Result<(), RbfError> {
-        self.eta.check_dims(n_basis)
-    }
-}
+leakage_law!(Gradient, |_law, _e| None);
 
 /// e-modification (eq. 28): `Theta' = eta Y e_f^T - delta |e_f| eta Theta`.
 ///
@@ -546,44 +564,7 @@ impl EModification {
     }
 }
 
-impl LearningLaw for EModification {
-    #[inline]
-    fn weight_rate(&self, y: &[f64], e_f: &[f64], weights: MatRef<'_, f64>, out: MatMut<'_, f64>) {
-        let c = self.delta * norm2(e_f);
-        rate_kernel(&self.eta, y, e_f, Some(c), weights, out);
-    }
-
-    #[inline]
-    fn output_and_rate(
-        &self,
-        y: &[f64],
-        e_f: &[f64],
-        weights: MatRef<'_, f64>,
-        out_output: &mut [f64],
-        out_rate: MatMut<'_, f64>,
-    ) {
-        let c = self.delta * norm2(e_f);
-        fused_kernel(&self.eta, y, e_f, Some(c), weights, out_output, out_rate);
-    }
-
-    #[inline]
-    fn output_and_step(
-        &self,
-        y: &[f64],
-        e_f: &[f64],
-        ts: f64,
-        weights: MatMut<'_, f64>,
-        out_output: &mut [f64],
-        _rate_scratch: MatMut<'_, f64>,
-    ) {
-        let c = self.delta * norm2(e_f);
-        fused_step_kernel(&self.eta, y, e_f, Some(c), ts, weights, out_output);
-    }
-
-    fn check_dims(&self, n_basis: usize) -> Result<(), RbfError> {
-        self.eta.check_dims(n_basis)
-    }
-}
+leakage_law!(EModification, |law, e| Some(law.delta * norm2(e)));
 
 /// sigma-modification: `Theta' = eta Y e_f^T - sigma eta Theta`.
 ///
@@ -619,50 +600,7 @@ impl SigmaModification {
     }
 }
 
-impl LearningLaw for SigmaModification {
-    #[inline]
-    fn weight_rate(&self, y: &[f64], e_f: &[f64], weights: MatRef<'_, f64>, out: MatMut<'_, f64>) {
-        rate_kernel(&self.eta, y, e_f, Some(self.sigma), weights, out);
-    }
-
-    #[inline]
-    fn output_and_rate(
-        &self,
-        y: &[f64],
-        e_f: &[f64],
-        weights: MatRef<'_, f64>,
-        out_output: &mut [f64],
-        out_rate: MatMut<'_, f64>,
-    ) {
-        fused_kernel(
-            &self.eta,
-            y,
-            e_f,
-            Some(self.sigma),
-            weights,
-            out_output,
-            out_rate,
-        );
-    }
-
-    #[inline]
-    fn output_and_step(
-        &self,
-        y: &[f64],
-        e_f: &[f64],
-        ts: f64,
-        weights: MatMut<'_, f64>,
-        out_output: &mut [f64],
-        _rate_scratch: MatMut<'_, f64>,
-    ) {
-        let sigma = Some(self.sigma);
-        fused_step_kernel(&self.eta, y, e_f, sigma, ts, weights, out_output);
-    }
-
-    fn check_dims(&self, n_basis: usize) -> Result<(), RbfError> {
-        self.eta.check_dims(n_basis)
-    }
-}
+leakage_law!(SigmaModification, |law, _e| Some(law.sigma));
 
 /// Projection onto the Frobenius ball `|Theta|_F <= bound` around an inner law.
 ///
