@@ -322,6 +322,24 @@ pub(crate) mod avx2 {
         }
     }
 
+    /// Store vector `v` of a row of `NV` vectors at `out`: whole for
+    /// `v < NV - 1`, through the row's `tail` mask for the last one.
+    ///
+    /// # Safety
+    /// The CPU must support AVX; `out` is valid for the writes of vector `v`
+    /// (the last one: only its lanes whose `tail` entry is `-1`).
+    #[inline(always)]
+    unsafe fn store_vec<const NV: usize>(out: *mut f64, v: usize, tail: &[i64; 4], y: __m256d) {
+        // SAFETY: forwarded from the caller.
+        unsafe {
+            if v + 1 < NV {
+                _mm256_storeu_pd(out.add(4 * v), y);
+            } else {
+                _mm256_maskstore_pd(out.add(4 * v), _mm256_loadu_si256(tail.as_ptr().cast()), y);
+            }
+        }
+    }
+
     /// [`copy_row`] for a row of `NV` vectors at raw pointers (`tail`: the
     /// row's [`super::tail_mask`]).
     ///
@@ -337,15 +355,7 @@ pub(crate) mod avx2 {
         unsafe {
             for v in 0..NV {
                 let y = _mm256_loadu_pd(src.add(4 * v));
-                if v + 1 < NV {
-                    _mm256_storeu_pd(out.add(4 * v), y);
-                } else {
-                    _mm256_maskstore_pd(
-                        out.add(4 * v),
-                        _mm256_loadu_si256(tail.as_ptr().cast()),
-                        y,
-                    );
-                }
+                store_vec::<NV>(out, v, tail, y);
             }
         }
     }
@@ -432,15 +442,7 @@ pub(crate) mod avx2 {
                     _ => _mm256_mul_pd(p0, _mm256_mul_pd(b16, _mm256_mul_pd(b8, b4))),
                 };
                 let y = _mm256_mul_pd(p, _mm256_loadu_pd(g.add(4 * v)));
-                if v + 1 < NV {
-                    _mm256_storeu_pd(out.add(4 * v), y);
-                } else {
-                    _mm256_maskstore_pd(
-                        out.add(4 * v),
-                        _mm256_loadu_si256(tail.as_ptr().cast()),
-                        y,
-                    );
-                }
+                store_vec::<NV>(out, v, tail, y);
             }
         }
     }
