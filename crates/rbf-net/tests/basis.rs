@@ -88,6 +88,29 @@ proptest! {
         check_against_reference(&b, &x)?;
     }
 
+    /// Grids that take the vectorized fast path (exact dyadic means, the
+    /// widest grid it accepts and beyond), with inputs across its whole
+    /// range of `x` and past it on both sides.
+    #[test]
+    fn fast_path_equals_direct_over_its_range(
+        lo8 in -80i32..40,
+        h16 in 1i32..32,
+        n in 2usize..33,
+        wide in 1.0f64..10.0,
+        us in proptest::collection::vec(-1.3f64..1.3, 4),
+    ) {
+        let lo = f64::from(lo8) / 8.0;
+        let h = f64::from(h16) / 16.0;
+        let span = h * (n - 1) as f64;
+        // a span^2 <= 25 with a = 1/(2 s^2): s >= span / sqrt(50).
+        let s = span / 50f64.sqrt() * (1.0 + 1e-9) * wide;
+        let b = SeparableGaussian::uniform_grid(4, lo, lo + span, n, s).unwrap();
+        prop_assert!(b.is_fast(0), "lo {} h {} n {} s {}", lo, h, n, s);
+        // The fast path accepts |x - c_0| <= 4 sqrt(2) s; u = +-1 is its edge.
+        let x: Vec<f64> = us.iter().map(|u| lo + u * 4.0 * 2f64.sqrt() * s).collect();
+        check_against_reference(&b, &x)?;
+    }
+
     #[test]
     fn fast_equals_direct_for_narrow_gaussians(
         lo in -10.0f64..5.0,
