@@ -123,8 +123,6 @@ pub(crate) struct FastInput {
     pub(crate) n: usize,
     /// `g_j`, padded with zeros to a multiple of four.
     pub(crate) g: Vec<f64>,
-    /// Store mask of the last vector of a row (`-1` for the lanes `< n`).
-    pub(crate) tail: [i64; 4],
 }
 
 impl FastInput {
@@ -166,7 +164,6 @@ impl FastInput {
             v_max,
             n,
             g,
-            tail: tail_mask(n),
         })
     }
 
@@ -340,8 +337,8 @@ pub(crate) mod avx2 {
         }
     }
 
-    /// [`copy_row`] for a row of `NV` vectors at raw pointers (`tail`: the
-    /// row's [`super::tail_mask`]).
+    /// Copy a row of `NV` vectors from `src` to `out` at raw pointers
+    /// (`tail`: the row's [`super::tail_mask`]).
     ///
     /// # Safety
     /// The CPU must support AVX2; `src` is valid for `4 NV` reads; `out` for
@@ -361,7 +358,7 @@ pub(crate) mod avx2 {
     }
 
     /// [`FastInput::row`] with AVX2: the same products, four lanes at a time;
-    /// the last vector is written through the input's tail mask.
+    /// the last vector is written through the row's tail mask.
     ///
     /// # Safety
     /// The CPU must support AVX2 and FMA.
@@ -394,9 +391,10 @@ pub(crate) mod avx2 {
         let n = f.n;
         let out = &mut out[..n];
         assert!(f.g.len() == 4 * NV && 4 * NV >= n && 4 * NV < n + 4);
+        let tail = super::tail_mask(n);
         // SAFETY: `g` holds `4 NV` values (asserted); `out` holds `n`, of which
         // the full vectors write `4 (NV - 1) < n` and the tail mask the rest.
-        unsafe { row_raw::<NV>(f.g.as_ptr(), &f.tail, a, b, out.as_mut_ptr()) }
+        unsafe { row_raw::<NV>(f.g.as_ptr(), &tail, a, b, out.as_mut_ptr()) }
     }
 
     /// The row `y_j = A B^j g_j` (see [`FastInput::row`]) for `NV` vectors at

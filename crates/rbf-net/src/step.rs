@@ -88,33 +88,15 @@ fn step_dense_portable(
         .zip(out_output.iter_mut())
         .zip(w.chunks_exact_mut(n))
     {
-        *r = match form {
-            RateForm::ScalarLeak { h, c } => {
-                let g = ts * h;
-                let (a, b) = (1.0 - g * c, g * ej);
-                step_col(y, th, |_, yi, t| a * t + b * yi)
-            }
-            RateForm::Scalar { h } => {
-                let b = ts * h * ej;
-                step_col(y, th, |_, yi, t| t + b * yi)
-            }
-            RateForm::DiagLeak { d, c } => {
-                let d = &d[..n];
-                step_col(y, th, |i, yi, t| {
-                    let g = ts * d[i];
-                    (1.0 - g * c) * t + (g * ej) * yi
-                })
-            }
-            RateForm::Diag { d } => {
-                let d = &d[..n];
-                step_col(y, th, |i, yi, t| t + (ts * d[i] * ej) * yi)
-            }
-        };
+        // `form`, `ts` and `ej` are loop invariants: the compiler hoists the
+        // match and the per-column factors out of the column loop.
+        *r = step_col(y, th, |i, yi, t| update_one(form, ts, ej, i, yi, t));
     }
 }
 
-/// The factored Euler update of one weight for any view (module docs):
-/// the same operations as the dense passes, matched per element.
+/// The factored Euler update of one weight (module docs), for the portable
+/// dense pass and the strided pass; the AVX pass performs the same
+/// operations.
 #[inline]
 fn update_one(form: RateForm<'_>, ts: f64, ej: f64, i: usize, yi: f64, t: f64) -> f64 {
     match form {
