@@ -129,7 +129,8 @@ pub trait LearningLaw {
     /// reads and writes each weight once, without touching `rate_scratch`: the
     /// output has the same bits as the default's, and the step is the same
     /// forward-Euler step in factored form, `Theta (1 - ts eta c) + (ts eta
-    /// e_f^T) Y` elementwise (`c` the law's leakage), which agrees with
+    /// e_f^T) Y` elementwise with fused multiply-adds (`c` the law's
+    /// leakage; exact operations in `rbf_net`'s step module), which agrees with
     /// `weights + ts * rate` to a few ulp (tested) at half the arithmetic.
     /// Must not allocate.
     fn output_and_step(
@@ -233,73 +234,6 @@ fn rate_kernel(
     }
 }
 
-/// One column of the fused pass: writes `o_i = rate(i, y_i, t_i)` and returns
-/// `sum_i t_i y_i` with the four accumulators and association of `dot`
-/// (so the output has the bits of [`network_output`]).
-#[inline(always)]
-fn fused_col(y: &[f64], th: &[f64], o: &mut [f64], rate: impl Fn(usize, f64, f64) -> f64) -> f64 {
-    let n = y.len();
-    let (y, th, o) = (&y[..n], &th[..n], &mut o[..n]);
-    let n4 = n / 4 * 4;
-    let (y4, yr) = y.split_at(n4);
-    let (t4, tr) = th.split_at(n4);
-    let (o4, or) = o.split_at_mut(n4);
-    let mut s = [0.0f64; 4];
-    for (k, ((yc, tc), oc)) in y4
-        .chunks_exact(4)
-        .zip(t4.chunks_exact(4))
-        .zip(o4.chunks_exact_mut(4))
-        .enumerate()
-    {
-        for l in 0..4 {
-            s[l] += tc[l] * yc[l];
-            oc[l] = rate(4 * k + l, yc[l], tc[l]);
-        }
-    }
-    let mut tail = 0.0;
-    for (k, ((&yi, &t), oi)) in yr.iter().zip(tr).zip(or.iter_mut()).enumerate() {
-        tail += t * yi;
-        *oi = rate(n4 + k, yi, t);
-    }
-    ((s[0] + s[1]) + (s[2] + s[3])) + tail
-}
-
-/// The fused pass over column slices (weights and rate column-contiguous,
-/// `ld_w`, `ld_o` the column strides in elements).
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn fused_contig(
-    eta: &LearningRate,
-    y: &[f64],
-    e_f: &[f64],
-    c: Option<f64>,
-    w: &[f64],
-    ld_w: usize,
-    o: &mut [f64],
-    ld_o: usize,
-    out_output: &mut [f64],
-) {
-    let n = y.len();
-    for (j, (&ej, r)) in e_f.iter().zip(out_output.iter_mut()).enumerate() {
-        let th = &w[j * ld_w..j * ld_w + n];
-        let oj = &mut o[j * ld_o..j * ld_o + n];
-        *r = match (eta, c) {
-            (LearningRate::Scalar(h), Some(c)) => {
-                fused_col(y, th, oj, |_, yi, t| h * (yi * ej - c * t))
-            }
-            (LearningRate::Scalar(h), None) => fused_col(y, th, oj, |_, yi, _| h * (yi * ej)),
-            (LearningRate::Diagonal(d), Some(c)) => {
-                let d = &d[..n];
-                fused_col(y, th, oj, |i, yi, t| d[i] * (yi * ej - c * t))
-            }
-            (LearningRate::Diagonal(d), None) => {
-                let d = &d[..n];
-                fused_col(y, th, oj, |i, yi, _| d[i] * (yi * ej))
-            }
-        };
-    }
-}
-
 /// `out_output = weights^T y` and the rate of [`rate_kernel`] in one pass
 /// over the weights (column-contiguous views); other views take the two
 /// separate kernels. Bit-identical to `network_output` + `rate_kernel`.
@@ -328,29 +262,21 @@ fn fused_kernel(
         rate_kernel(eta, y, e_f, c, weights, out_rate);
         return;
     }
-    let (ld_w, ld_o) = (
-        weights.col_stride() as usize,
-        out_rate.col_stride() as usize,
-    );
-    let (len_w, len_o) = ((m - 1) * ld_w + n, (m - 1) * ld_o + n);
-    // SAFETY: both views have row stride 1 and column stride exactly `n`
-    // (`ld == n`), so they are dense: their elements `(i, j)` are exactly the
+    // SAFETY: both views have row stride 1 and column stride exactly `n`,
+    // so they are dense: their elements `(i, j)` are exactly the
     // `m n` consecutive elements `ptr + i + j n` starting at the base pointer,
     // and the slices cover nothing outside the views (a padded view, whose
     // gaps may belong to another live view, takes the separate kernels).
     // `out_rate` is borrowed mutably (exclusive) for the lifetime of the
     // slice, `weights` shared, so they do not alias mutably.
-    let w = unsafe { core::slice::from_raw_parts(weights.as_ptr(), len_w) };
-    let o = unsafe { core::slice::from_raw_parts_mut(out_rate.as_ptr_mut(), len_o) };
-    // AVX intrinsics when the CPU has them (same operations, same bits).
-    if crate::step::rate_dense(crate::step::RateForm::new(eta, c), y, e_f, w, o, out_output) {
-        return;
-    }
-    fused_contig(eta, y, e_f, c, w, ld_w, o, ld_o, out_output);
+    let w = unsafe { core::slice::from_raw_parts(weights.as_ptr(), n * m) };
+    let o = unsafe { core::slice::from_raw_parts_mut(out_rate.as_ptr_mut(), n * m) };
+    let form = crate::step::RateForm::new(eta, c);
+    crate::step::rate_dense(crate::step::Compiled::Best, form, y, e_f, w, o, out_output);
 }
 
 /// The fused output + factored Euler pass ([`crate::step`]): one pass with
-/// AVX where available for dense views (row stride 1, column stride `n`), the
+/// AVX2 + FMA where available for dense views (row stride 1, column stride `n`), the
 /// element-wise pass for other views. Same bits either way. The laws that use
 /// it have no projection, so none is applied.
 #[inline]
@@ -376,7 +302,7 @@ fn fused_step_kernel(
     // `n`, so its elements are exactly the `n m` consecutive elements from the
     // base pointer; it is borrowed mutably (exclusively) for the slice's life.
     let w = unsafe { core::slice::from_raw_parts_mut(weights.as_ptr_mut(), n * m) };
-    crate::step::step_dense(form, y, e_f, ts, w, out_output);
+    crate::step::step_dense(crate::step::Compiled::Best, form, y, e_f, ts, w, out_output);
 }
 
 /// `<A, B>_F = sum_ij A_ij B_ij` (column-major order).

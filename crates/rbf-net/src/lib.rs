@@ -11,10 +11,10 @@
 //! *rate* `d(Theta_hat)/dt`, so the simulator decides how to integrate (at the
 //! sample or inside the ODE); its one stepping method,
 //! [`LearningLaw::output_and_step`], is the forward-Euler update at the
-//! sample fused into the pass that computes the output (AVX when the CPU has
-//! it): for the leakage laws the step is taken in factored form,
-//! `Theta (1 - ts eta c) + (ts eta e_f^T) Y`, equal to stepping the rate up
-//! to rounding.
+//! sample fused into the pass that computes the output (AVX2 + FMA when the
+//! CPU has them): for the leakage laws the step is taken in factored form,
+//! `Theta (1 - ts eta c) + (ts eta e_f^T) Y` (fused multiply-adds), equal to
+//! stepping the rate up to rounding.
 //!
 //! **Speed:** [`SeparableGaussian`] (the paper's basis, 132 Gaussians per
 //! control sample) detects evenly spaced means at construction and evaluates
@@ -23,8 +23,9 @@
 //! relative of the direct formula; inputs equal to `-1`, `0` or `1`
 //! (`sgn(qd)`) copy rows cached at construction. Where the CPU has AVX2 and
 //! FMA (detected at run time) the kernels of four inputs share a vector and
-//! rows are formed four Gaussians at a time; where it has AVX, the fused
-//! output + weight step uses AVX intrinsics. Every variant performs the same
+//! rows are formed four Gaussians at a time, and the weight passes (output,
+//! output + rate, output + Euler step) run on AVX2 + FMA lanes, two output
+//! columns at a time. Every variant performs the same
 //! IEEE operations as its portable twin (fused multiply-adds through
 //! `f64::mul_add`), so results are bit-identical across CPUs (tested). The
 //! `unsafe` code is confined to these SIMD kernels and their entry points.

@@ -48,33 +48,50 @@ pub(crate) fn dot_cols(a: MatRef<'_, f64>, b: MatRef<'_, f64>, j: usize) -> f64 
 /// `out = weights^T y` (eq. 19): `weights` is `n_basis x n_outputs`, `y` has
 /// `n_basis` entries, `out` has `n_outputs`. Does not allocate.
 ///
-/// Column-contiguous views (row stride 1, e.g. built by
-/// `MatRef::from_column_major_slice`) take a fast path: one dot product per
-/// column over plain slices. Other views fall back to element access (same
-/// summation order, so the same bits).
+/// Each output is summed by fused multiply-adds into sixteen accumulators
+/// in a fixed order: chunk `k` of four rows (rows `4k..4k+4`, for the first
+/// `4 floor(n/4)`) into `s[k mod 4][0..4]`, the remaining rows into a
+/// scalar `tail`, in order; then `v_l = (s[0][l] + s[1][l]) + (s[2][l] +
+/// s[3][l])` and `((v_0 + v_1) + (v_2 + v_3)) + tail`. Every fused pass of the learning
+/// laws uses the same association, so their outputs have the same bits. Column-contiguous views (row stride 1, e.g.
+/// built by `MatRef::from_column_major_slice`) take the vectorized pass
+/// (AVX2 and FMA when the CPU has them); other views use element access with
+/// the same operations (same bits).
 pub fn network_output(weights: MatRef<'_, f64>, y: &[f64], out: &mut [f64]) {
-    debug_assert_eq!(weights.nrows(), y.len());
-    debug_assert_eq!(weights.ncols(), out.len());
+    assert_eq!(weights.nrows(), y.len(), "weights must have n_basis rows");
+    assert_eq!(weights.ncols(), out.len(), "one output per weight column");
+    let n = weights.nrows();
     if let Some(w) = weights.try_as_col_major() {
-        for (j, o) in out.iter_mut().enumerate() {
-            *o = dot(w.col(j).as_slice(), y);
-        }
-    } else {
-        let n = weights.nrows();
-        let n4 = n / 4 * 4;
-        for (j, o) in out.iter_mut().enumerate() {
-            let mut s = [0.0f64; 4];
-            for i in (0..n4).step_by(4) {
-                for (l, sl) in s.iter_mut().enumerate() {
-                    *sl += weights[(i + l, j)] * y[i + l];
-                }
+        if out.len() <= 1 || w.col_stride() == n as isize {
+            // SAFETY: row stride 1 and column stride n (or a single column):
+            // the elements are the n m consecutive ones from the base pointer.
+            let dense = unsafe { core::slice::from_raw_parts(w.as_ptr(), n * out.len()) };
+            crate::step::output_dense(crate::step::Compiled::Best, dense, y, out);
+        } else {
+            for (j, o) in out.iter_mut().enumerate() {
+                crate::step::output_dense(
+                    crate::step::Compiled::Best,
+                    w.col(j).as_slice(),
+                    y,
+                    core::slice::from_mut(o),
+                );
             }
-            let mut tail = 0.0;
-            for i in n4..n {
-                tail += weights[(i, j)] * y[i];
-            }
-            *o = ((s[0] + s[1]) + (s[2] + s[3])) + tail;
         }
+        return;
+    }
+    let n4 = n / 4 * 4;
+    for (j, o) in out.iter_mut().enumerate() {
+        let mut s = [[0.0f64; 4]; 4];
+        for i in 0..n4 {
+            let (q, l) = (i / 4 % 4, i % 4);
+            s[q][l] = weights[(i, j)].mul_add(y[i], s[q][l]);
+        }
+        let mut tail = 0.0f64;
+        for i in n4..n {
+            tail = weights[(i, j)].mul_add(y[i], tail);
+        }
+        let v: [f64; 4] = core::array::from_fn(|l| (s[0][l] + s[1][l]) + (s[2][l] + s[3][l]));
+        *o = ((v[0] + v[1]) + (v[2] + v[3])) + tail;
     }
 }
 

@@ -1,24 +1,38 @@
-//! The fused sampled-data pass: network output, weight rate and one forward
-//! Euler step of the weights, reading and writing each weight once.
+//! The weight passes: network output alone, output plus weight rate, and
+//! output plus one forward-Euler step of the weights, each reading (and
+//! writing) every weight once.
 //!
 //! For column `j` and basis function `i` (old weight `t = Theta_ij`), with
 //! `g_i = ts eta_i`:
 //!
 //! ```text
-//! out_j    += t * y_i                        (four accumulators, as `dot`)
-//! Theta_ij  = a_i * t + b_ij * y_i,   a_i = 1 - g_i c,  b_ij = g_i e_j
-//! Theta_ij  = t + b_ij * y_i                 (no leakage)
+//! out_j    = sum_i t y_i             four accumulators s_l, s_l = fma(t, y_i, s_l)
+//! rate     = eta_i (y_i e_j - c t)   (no leakage: eta_i (y_i e_j)), as `weight_rate`
+//! Theta_ij = fma(a_i, t, b_ij y_i),  a_i = fma(-g_i, c, 1),  b_ij = g_i e_j
+//! Theta_ij = fma(b_ij, y_i, t)       (no leakage)
 //! ```
 //!
-//! The output has the operations and order of `network_output` (same bits);
-//! the update is the forward-Euler step `t + ts eta_i (y_i e_j - c t)` of the
-//! law's rate in factored form: three operations per weight instead of six,
-//! equal to `w += ts * rate` up to rounding (a few ulp; tested). For a
-//! scalar `eta`, `a` and `b_j` are computed once per column. The rate-only
-//! pass (`rate_dense`) is `eta_i * (y_i e_j - c t)`, exactly as `weight_rate`.
-//! The AVX version (chosen at run time) performs the same IEEE operations
-//! four lanes at a time (lane `l` is accumulator `l`; no fused multiply-add),
-//! so both versions give the same bits.
+//! **The output's association** (also [`crate::network_output`]'s, so every
+//! pass gives the output the same bits): the rows `i < 4 floor(n/4)` form
+//! chunks of four, chunk `k` (rows `4k..4k+4`) going to the four-lane
+//! accumulator `S_{k mod 4}` (lane `l` takes row `4k + l`, by fused
+//! multiply-add); the remaining rows go to a scalar `tail`, in order. With
+//! `v = (S_0 + S_1) + (S_2 + S_3)` (lane by lane) the result is
+//! `((v_0 + v_1) + (v_2 + v_3)) + tail`.
+//!
+//! The step is the forward-Euler step `t + ts eta_i (y_i e_j - c t)` of the
+//! law's rate in factored form: two operations per weight instead of six,
+//! equal to `t + ts * rate` up to rounding (a few ulp; tested). For a scalar
+//! `eta`, `a` and `b_j` are computed once per column.
+//!
+//! **One source, two compilations.** The pass is written once with
+//! `f64::mul_add` and compiled twice: with AVX2 and FMA enabled (chosen at
+//! run time; LLVM turns the four lanes into one vector instruction) and for
+//! the baseline target. Each operation is an exactly rounded IEEE operation
+//! in a fixed order, so the two give the same bits (tested); on a CPU
+//! without FMA the baseline's `mul_add` is a correct but slow library call.
+//! Columns are processed two at a time (sharing the loads of `y`); the
+//! grouping does not change any column's operations.
 
 use crate::law::LearningRate;
 
@@ -45,36 +59,535 @@ impl<'a> RateForm<'a> {
             (LearningRate::Diagonal(d), None) => RateForm::Diag { d },
         }
     }
-}
 
-/// One column, portable: returns `sum_i t_i y_i` (association of `dot`) and
-/// replaces each `t_i` by `update(i, y_i, t_i)`.
-#[inline(always)]
-fn step_col(y: &[f64], th: &mut [f64], update: impl Fn(usize, f64, f64) -> f64) -> f64 {
-    let n = y.len();
-    let (y, th) = (&y[..n], &mut th[..n]);
-    let n4 = n / 4 * 4;
-    let (y4, yr) = y.split_at(n4);
-    let (t4, tr) = th.split_at_mut(n4);
-    let mut s = [0.0f64; 4];
-    for (k, (yc, tc)) in y4.chunks_exact(4).zip(t4.chunks_exact_mut(4)).enumerate() {
-        for l in 0..4 {
-            let t = tc[l];
-            s[l] += t * yc[l];
-            tc[l] = update(4 * k + l, yc[l], t);
+    /// The `eta` diagonal, if any.
+    fn diagonal(self) -> Option<&'a [f64]> {
+        match self {
+            RateForm::DiagLeak { d, .. } | RateForm::Diag { d } => Some(d),
+            _ => None,
         }
     }
-    let mut tail = 0.0;
-    for (k, (&yi, ti)) in yr.iter().zip(tr.iter_mut()).enumerate() {
-        let t = *ti;
-        tail += t * yi;
-        *ti = update(n4 + k, yi, t);
-    }
-    ((s[0] + s[1]) + (s[2] + s[3])) + tail
 }
 
-/// The portable pass over a dense column-major `n x m` weight slice.
-fn step_dense_portable(
+/// What a pass writes besides the output.
+const OUTPUT: u8 = 0;
+/// Writes the rate of every weight.
+const RATE: u8 = 1;
+/// Replaces every weight by its Euler step.
+const STEP: u8 = 2;
+
+/// The leakage factor `a = fma(-g, c, 1) = 1 - g c` (one rounding).
+#[inline(always)]
+fn leak_factor(g: f64, c: f64) -> f64 {
+    (-g).mul_add(c, 1.0)
+}
+
+/// The arithmetic the passes need, on one value (`f64`, the tails) or on
+/// four lanes (`[f64; 4]` portable, `__m256d` with AVX2 and FMA): the same
+/// IEEE operation in every lane, so every implementation gives the same bits.
+trait Num: Copy {
+    fn splat(v: f64) -> Self;
+    fn add(self, o: Self) -> Self;
+    fn sub(self, o: Self) -> Self;
+    fn mul(self, o: Self) -> Self;
+    /// `self * b + c` with one rounding.
+    fn mul_add(self, b: Self, c: Self) -> Self;
+}
+
+impl Num for f64 {
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        v
+    }
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        self + o
+    }
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        self - o
+    }
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        self * o
+    }
+    #[inline(always)]
+    fn mul_add(self, b: Self, c: Self) -> Self {
+        f64::mul_add(self, b, c)
+    }
+}
+
+/// Four lanes in memory order, loaded from and stored to `f64` pointers.
+trait Lanes: Num {
+    /// # Safety
+    /// `p` is valid for four reads.
+    unsafe fn load(p: *const f64) -> Self;
+    /// # Safety
+    /// `p` is valid for four writes.
+    unsafe fn store(self, p: *mut f64);
+    fn to_array(self) -> [f64; 4];
+}
+
+/// The portable lanes.
+impl Num for [f64; 4] {
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        [v; 4]
+    }
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        core::array::from_fn(|l| self[l] + o[l])
+    }
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        core::array::from_fn(|l| self[l] - o[l])
+    }
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        core::array::from_fn(|l| self[l] * o[l])
+    }
+    #[inline(always)]
+    fn mul_add(self, b: Self, c: Self) -> Self {
+        core::array::from_fn(|l| f64::mul_add(self[l], b[l], c[l]))
+    }
+}
+
+impl Lanes for [f64; 4] {
+    #[inline(always)]
+    unsafe fn load(p: *const f64) -> Self {
+        // SAFETY: the caller guarantees four reads.
+        core::array::from_fn(|l| unsafe { *p.add(l) })
+    }
+    #[inline(always)]
+    unsafe fn store(self, p: *mut f64) {
+        for (l, v) in self.into_iter().enumerate() {
+            // SAFETY: the caller guarantees four writes.
+            unsafe { *p.add(l) = v };
+        }
+    }
+    #[inline(always)]
+    fn to_array(self) -> [f64; 4] {
+        self
+    }
+}
+
+/// AVX2 + FMA lanes: only used inside [`columns_fma`], whose target features
+/// these inlined intrinsics rely on.
+#[cfg(target_arch = "x86_64")]
+mod avx {
+    use core::arch::x86_64::{
+        __m256d, _mm256_add_pd, _mm256_fmadd_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd,
+        _mm256_storeu_pd, _mm256_sub_pd,
+    };
+
+    use super::{Lanes, Num};
+
+    // SAFETY (every `unsafe` block below): these run only inlined into
+    // `columns_fma`, which requires AVX2 and FMA.
+    impl Num for __m256d {
+        #[inline(always)]
+        fn splat(v: f64) -> Self {
+            unsafe { _mm256_set1_pd(v) }
+        }
+        #[inline(always)]
+        fn add(self, o: Self) -> Self {
+            unsafe { _mm256_add_pd(self, o) }
+        }
+        #[inline(always)]
+        fn sub(self, o: Self) -> Self {
+            unsafe { _mm256_sub_pd(self, o) }
+        }
+        #[inline(always)]
+        fn mul(self, o: Self) -> Self {
+            unsafe { _mm256_mul_pd(self, o) }
+        }
+        #[inline(always)]
+        fn mul_add(self, b: Self, c: Self) -> Self {
+            unsafe { _mm256_fmadd_pd(self, b, c) }
+        }
+    }
+
+    impl Lanes for __m256d {
+        #[inline(always)]
+        unsafe fn load(p: *const f64) -> Self {
+            // SAFETY: four reads (caller), CPU features as above.
+            unsafe { _mm256_loadu_pd(p) }
+        }
+        #[inline(always)]
+        unsafe fn store(self, p: *mut f64) {
+            // SAFETY: four writes (caller), CPU features as above.
+            unsafe { _mm256_storeu_pd(p, self) }
+        }
+        #[inline(always)]
+        fn to_array(self) -> [f64; 4] {
+            let mut a = [0.0; 4];
+            // SAFETY: `a` holds four f64; CPU features as above.
+            unsafe { _mm256_storeu_pd(a.as_mut_ptr(), self) };
+            a
+        }
+    }
+}
+
+/// One weight's new value (`STEP`) or rate (`RATE`), module docs, in every
+/// lane. `a` and `b` are the scalar-`eta` column factors (unused for a
+/// diagonal).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn weight_op<V: Num, const DIAG: bool, const LEAK: bool, const MODE: u8>(
+    eta: V,
+    c: V,
+    ts: V,
+    ej: V,
+    a: V,
+    b: V,
+    yi: V,
+    t: V,
+) -> V {
+    if MODE == STEP {
+        let (a, b) = if DIAG {
+            let g = ts.mul(eta);
+            (V::splat(0.0).sub(g).mul_add(c, V::splat(1.0)), g.mul(ej))
+        } else {
+            (a, b)
+        };
+        if LEAK {
+            a.mul_add(t, b.mul(yi))
+        } else {
+            b.mul_add(yi, t)
+        }
+    } else {
+        let inner = if LEAK {
+            yi.mul(ej).sub(c.mul(t))
+        } else {
+            yi.mul(ej)
+        };
+        eta.mul(inner)
+    }
+}
+
+/// The factored Euler update of one weight for any form: the operations of
+/// the dense pass (for the strided pass).
+#[inline]
+fn update_one(form: RateForm<'_>, ts: f64, ej: f64, i: usize, yi: f64, t: f64) -> f64 {
+    match form {
+        RateForm::ScalarLeak { h, c } => {
+            let g = ts * h;
+            weight_op::<f64, false, true, STEP>(h, c, ts, ej, leak_factor(g, c), g * ej, yi, t)
+        }
+        RateForm::Scalar { h } => {
+            weight_op::<f64, false, false, STEP>(h, 0.0, ts, ej, 1.0, ts * h * ej, yi, t)
+        }
+        RateForm::DiagLeak { d, c } => {
+            weight_op::<f64, true, true, STEP>(d[i], c, ts, ej, 0.0, 0.0, yi, t)
+        }
+        RateForm::Diag { d } => {
+            weight_op::<f64, true, false, STEP>(d[i], 0.0, ts, ej, 0.0, 0.0, yi, t)
+        }
+    }
+}
+
+/// The pass over `M` consecutive columns of a dense column-major weight
+/// block (module docs): writes `out[j]` for `j < M` and, by `MODE`, nothing
+/// else, the rates at `op`, or the stepped weights at `op`.
+///
+/// # Safety
+/// `tp` is valid for `M n` reads and `op` (unless `MODE == OUTPUT`) for
+/// `M n` writes, `n = y.len()`; `op` is either `tp` or does not overlap it,
+/// and nothing else accesses those elements meanwhile; `out.len() >= M`,
+/// `e.len() >= M` (unless `MODE == OUTPUT`: `e` is not read), and a
+/// diagonal `d` has `n` entries.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+unsafe fn pass<L: Lanes, const M: usize, const DIAG: bool, const LEAK: bool, const MODE: u8>(
+    h: f64,
+    d: &[f64],
+    c: f64,
+    ts: f64,
+    e: &[f64],
+    y: &[f64],
+    tp: *const f64,
+    op: *mut f64,
+    out: &mut [f64],
+) {
+    let n = y.len();
+    let out = &mut out[..M];
+    debug_assert!(!DIAG || d.len() >= n);
+    let n4 = n / 4 * 4;
+    let ej: [f64; M] = core::array::from_fn(|j| if MODE == OUTPUT { 0.0 } else { e[j] });
+    let g = ts * h;
+    let a = leak_factor(g, c);
+    let b: [f64; M] = core::array::from_fn(|j| g * ej[j]);
+    let (yp, dp) = (y.as_ptr(), d.as_ptr());
+    let (hv, cv, tsv, av) = (L::splat(h), L::splat(c), L::splat(ts), L::splat(a));
+    let ejv: [L; M] = core::array::from_fn(|j| L::splat(ej[j]));
+    let bv: [L; M] = core::array::from_fn(|j| L::splat(b[j]));
+    // Four rows at `i` into accumulator `s` (one per column).
+    let chunk = |i: usize, s: &mut [L; M]| {
+        // SAFETY: i + 4 <= n: `y` (and `d` for DIAG) hold n entries.
+        let yv = unsafe { L::load(yp.add(i)) };
+        let etav = if DIAG {
+            unsafe { L::load(dp.add(i)) }
+        } else {
+            hv
+        };
+        for j in 0..M {
+            let k = j * n + i;
+            // SAFETY: k + 4 <= M n (caller). All four are read before any
+            // is written, so `op == tp` is fine.
+            let tv = unsafe { L::load(tp.add(k)) };
+            s[j] = tv.mul_add(yv, s[j]);
+            if MODE != OUTPUT {
+                let v = weight_op::<L, DIAG, LEAK, MODE>(etav, cv, tsv, ejv[j], av, bv[j], yv, tv);
+                // SAFETY: as above; `op` is exclusively ours (caller).
+                unsafe { v.store(op.add(k)) };
+            }
+        }
+    };
+    // Chunk `k` of four rows goes to accumulator `k mod 4`: four dependency
+    // chains of fused multiply-adds instead of one.
+    let mut acc = [[L::splat(0.0); M]; 4];
+    let n16 = n / 16 * 16;
+    let mut i = 0;
+    while i < n16 {
+        for (q, s) in acc.iter_mut().enumerate() {
+            chunk(i + 4 * q, s);
+        }
+        i += 16;
+    }
+    for s in acc.iter_mut().take((n4 - n16) / 4) {
+        chunk(i, s);
+        i += 4;
+    }
+    let mut tail = [0.0f64; M];
+    while i < n {
+        // SAFETY: i < n, as above.
+        let yi = unsafe { *yp.add(i) };
+        let eta = if DIAG { unsafe { *dp.add(i) } } else { h };
+        for j in 0..M {
+            let k = j * n + i;
+            // SAFETY: k < M n (caller).
+            let t = unsafe { *tp.add(k) };
+            tail[j] = t.mul_add(yi, tail[j]);
+            if MODE != OUTPUT {
+                let v = weight_op::<f64, DIAG, LEAK, MODE>(eta, c, ts, ej[j], a, b[j], yi, t);
+                // SAFETY: as above.
+                unsafe { *op.add(k) = v };
+            }
+        }
+        i += 1;
+    }
+    for j in 0..M {
+        let v = (acc[0][j].add(acc[1][j]))
+            .add(acc[2][j].add(acc[3][j]))
+            .to_array();
+        out[j] = ((v[0] + v[1]) + (v[2] + v[3])) + tail[j];
+    }
+}
+
+/// [`pass`] for `form`.
+///
+/// # Safety
+/// As [`pass`].
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+unsafe fn pass_for<L: Lanes, const M: usize, const MODE: u8>(
+    form: RateForm<'_>,
+    ts: f64,
+    e: &[f64],
+    y: &[f64],
+    tp: *const f64,
+    op: *mut f64,
+    out: &mut [f64],
+) {
+    // SAFETY: forwarded from the caller.
+    unsafe {
+        match form {
+            RateForm::ScalarLeak { h, c } => {
+                pass::<L, M, false, true, MODE>(h, &[], c, ts, e, y, tp, op, out)
+            }
+            RateForm::Scalar { h } => {
+                pass::<L, M, false, false, MODE>(h, &[], 0.0, ts, e, y, tp, op, out)
+            }
+            RateForm::DiagLeak { d, c } => {
+                pass::<L, M, true, true, MODE>(0.0, d, c, ts, e, y, tp, op, out)
+            }
+            RateForm::Diag { d } => {
+                pass::<L, M, true, false, MODE>(0.0, d, 0.0, ts, e, y, tp, op, out)
+            }
+        }
+    }
+}
+
+/// One pass's operands: the form, `ts`, the `e_j`, `y`, the weights at
+/// `tp`, the rates or stepped weights at `op`, the outputs. The contract of
+/// [`pass`] holds for all `out.len()` columns.
+struct Job<'a> {
+    form: RateForm<'a>,
+    ts: f64,
+    e: &'a [f64],
+    y: &'a [f64],
+    tp: *const f64,
+    op: *mut f64,
+    out: &'a mut [f64],
+}
+
+/// Every column of `job`, two at a time.
+///
+/// # Safety
+/// As [`pass`], for the `out.len()` columns of `job`.
+#[inline(always)]
+unsafe fn columns<L: Lanes, const MODE: u8>(job: Job<'_>) {
+    let Job {
+        form,
+        ts,
+        e,
+        y,
+        tp,
+        op,
+        out,
+    } = job;
+    let n = y.len();
+    let m = out.len();
+    let mut j = 0;
+    while j < m {
+        let ej = if MODE == OUTPUT { e } else { &e[j..] };
+        let oj = &mut out[j..];
+        // SAFETY: columns j (and j + 1) lie inside the caller's M n
+        // elements; the offset pointers keep `op == tp` or disjointness.
+        unsafe {
+            let (t, o) = (tp.add(j * n), op.wrapping_add(j * n));
+            if m - j >= 2 {
+                pass_for::<L, 2, MODE>(form, ts, ej, y, t, o, oj);
+                j += 2;
+            } else {
+                pass_for::<L, 1, MODE>(form, ts, ej, y, t, o, oj);
+                j += 1;
+            }
+        }
+    }
+}
+
+/// [`columns`] compiled with AVX2 and FMA.
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA; otherwise as [`columns`].
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn columns_fma<const MODE: u8>(job: Job<'_>) {
+    // SAFETY: forwarded from the caller; the CPU has AVX2 and FMA.
+    unsafe { columns::<core::arch::x86_64::__m256d, MODE>(job) }
+}
+
+/// [`columns`] compiled for the baseline target.
+///
+/// # Safety
+/// As [`columns`].
+#[inline(never)]
+unsafe fn columns_portable<const MODE: u8>(job: Job<'_>) {
+    // SAFETY: forwarded from the caller.
+    unsafe { columns::<[f64; 4], MODE>(job) }
+}
+
+/// Whether this CPU runs the AVX2 + FMA compilation.
+#[inline]
+fn has_fma() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// Which compilation of the passes runs. Both give the same bits.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub(crate) enum Compiled {
+    /// AVX2 + FMA when the CPU has them, else portable.
+    Best,
+    /// The portable compilation (for tests).
+    #[cfg_attr(not(test), allow(dead_code))]
+    Portable,
+}
+
+/// Run [`columns`] in the compilation `which`.
+///
+/// # Safety
+/// As [`columns`].
+unsafe fn run<const MODE: u8>(which: Compiled, job: Job<'_>) {
+    #[cfg(target_arch = "x86_64")]
+    if which == Compiled::Best && has_fma() {
+        // SAFETY: the CPU has AVX2 and FMA (just checked); the rest is
+        // forwarded from the caller.
+        return unsafe { columns_fma::<MODE>(job) };
+    }
+    let _ = which;
+    // SAFETY: forwarded from the caller.
+    unsafe { columns_portable::<MODE>(job) }
+}
+
+/// Check the shapes shared by the dense passes.
+fn check(form: RateForm<'_>, n: usize, m: usize, w: usize, out: usize) {
+    assert_eq!(w, n * m, "weights must be n_basis x n_outputs, dense");
+    assert_eq!(out, m, "one output per column");
+    if let Some(d) = form.diagonal() {
+        assert_eq!(d.len(), n, "a diagonal eta has n_basis entries");
+    }
+}
+
+/// `out = w^T y` for a dense column-major `n x m` block `w` (`n = y.len()`,
+/// `m = out.len()`), with the association of the module docs.
+pub(crate) fn output_dense(which: Compiled, w: &[f64], y: &[f64], out: &mut [f64]) {
+    let form = RateForm::Scalar { h: 0.0 };
+    check(form, y.len(), out.len(), w.len(), out.len());
+    let job = Job {
+        form,
+        ts: 0.0,
+        e: &[],
+        y,
+        tp: w.as_ptr(),
+        op: core::ptr::null_mut(),
+        out,
+    };
+    // SAFETY: `w` holds the m n readable elements; the OUTPUT pass reads no
+    // `e` and writes nothing through `op`.
+    unsafe { run::<OUTPUT>(which, job) };
+}
+
+/// Output and rate over dense column-major `w` (read) and `o` (written),
+/// both `n x m` with `n = y.len()`, `m = e_f.len()`: the fused
+/// `output_and_rate`.
+pub(crate) fn rate_dense(
+    which: Compiled,
+    form: RateForm<'_>,
+    y: &[f64],
+    e_f: &[f64],
+    w: &[f64],
+    o: &mut [f64],
+    out_output: &mut [f64],
+) {
+    let (n, m) = (y.len(), e_f.len());
+    check(form, n, m, w.len(), out_output.len());
+    assert_eq!(o.len(), n * m);
+    let job = Job {
+        form,
+        ts: 0.0,
+        e: e_f,
+        y,
+        tp: w.as_ptr(),
+        op: o.as_mut_ptr(),
+        out: out_output,
+    };
+    // SAFETY: `w` and `o` hold the m n elements, `o` is borrowed mutably, so
+    // it does not overlap `w`; shapes checked above.
+    unsafe { run::<RATE>(which, job) };
+}
+
+/// The fused output + Euler step over a dense column-major weight block `w`
+/// (`n x m`, `n = y.len()`, `m = e_f.len()`), in place.
+pub(crate) fn step_dense(
+    which: Compiled,
     form: RateForm<'_>,
     y: &[f64],
     e_f: &[f64],
@@ -82,35 +595,21 @@ fn step_dense_portable(
     w: &mut [f64],
     out_output: &mut [f64],
 ) {
-    let n = y.len();
-    for ((&ej, r), th) in e_f
-        .iter()
-        .zip(out_output.iter_mut())
-        .zip(w.chunks_exact_mut(n))
-    {
-        // `form`, `ts` and `ej` are loop invariants: the compiler hoists the
-        // match and the per-column factors out of the column loop.
-        *r = step_col(y, th, |i, yi, t| update_one(form, ts, ej, i, yi, t));
-    }
-}
-
-/// The factored Euler update of one weight (module docs), for the portable
-/// dense pass and the strided pass; the AVX pass performs the same
-/// operations.
-#[inline]
-fn update_one(form: RateForm<'_>, ts: f64, ej: f64, i: usize, yi: f64, t: f64) -> f64 {
-    match form {
-        RateForm::ScalarLeak { h, c } => {
-            let g = ts * h;
-            (1.0 - g * c) * t + (g * ej) * yi
-        }
-        RateForm::Scalar { h } => t + (ts * h * ej) * yi,
-        RateForm::DiagLeak { d, c } => {
-            let g = ts * d[i];
-            (1.0 - g * c) * t + (g * ej) * yi
-        }
-        RateForm::Diag { d } => t + (ts * d[i] * ej) * yi,
-    }
+    let (n, m) = (y.len(), e_f.len());
+    check(form, n, m, w.len(), out_output.len());
+    let p = w.as_mut_ptr();
+    let job = Job {
+        form,
+        ts,
+        e: e_f,
+        y,
+        tp: p,
+        op: p,
+        out: out_output,
+    };
+    // SAFETY: `w` holds the m n elements and is borrowed mutably; the pass
+    // reads and writes it in place (`op == tp`); shapes checked above.
+    unsafe { run::<STEP>(which, job) };
 }
 
 /// The fused pass for any view (row and column strides arbitrary): the output
@@ -133,274 +632,13 @@ pub(crate) fn step_strided(
     }
 }
 
-#[cfg(target_arch = "x86_64")]
-mod avx {
-    use core::arch::x86_64::{
-        _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_setzero_pd,
-        _mm256_storeu_pd, _mm256_sub_pd,
-    };
-
-    use super::RateForm;
-
-    /// One column with AVX; see [`super::step_col`] (same operations, lane
-    /// `l` of `acc` is accumulator `l`). Reads the weights at `tp`; writes
-    /// the stepped weights (`STEP`) or the rate (`!STEP`) at `op`, which may
-    /// equal `tp` (each element is read before it is written).
-    ///
-    /// # Safety
-    /// The CPU must support AVX; `tp` and `op` are valid for `y.len()`
-    /// reads and writes, nothing else accesses `op`'s elements meanwhile, and
-    /// for a diagonal form `d.len() >= y.len()`.
-    #[target_feature(enable = "avx")]
-    #[inline]
-    #[allow(clippy::too_many_arguments)]
-    unsafe fn col<const DIAG: bool, const LEAK: bool, const STEP: bool>(
-        h: f64,
-        d: &[f64],
-        c: f64,
-        ej: f64,
-        ts: f64,
-        y: &[f64],
-        tp: *const f64,
-        op: *mut f64,
-    ) -> f64 {
-        let n = y.len();
-        debug_assert!(!DIAG || d.len() >= n);
-        let n4 = n / 4 * 4;
-        let (yp, dp) = (y.as_ptr(), d.as_ptr());
-        // Scalar eta, step: a = 1 - (ts h) c, b = (ts h) e_j once per column.
-        let g = ts * h;
-        let (a, b) = (1.0 - g * c, g * ej);
-        let (hv, cv, ev, tsv, av, bv, one) = (
-            _mm256_set1_pd(h),
-            _mm256_set1_pd(c),
-            _mm256_set1_pd(ej),
-            _mm256_set1_pd(ts),
-            _mm256_set1_pd(a),
-            _mm256_set1_pd(b),
-            _mm256_set1_pd(1.0),
-        );
-        let mut acc = _mm256_setzero_pd();
-        let mut i = 0;
-        while i < n4 {
-            // SAFETY: i + 4 <= n4 <= n; y, tp, op (and d when DIAG) hold n.
-            let (yv, tv) = unsafe { (_mm256_loadu_pd(yp.add(i)), _mm256_loadu_pd(tp.add(i))) };
-            acc = _mm256_add_pd(acc, _mm256_mul_pd(tv, yv));
-            // SAFETY: as above.
-            let dv = if DIAG {
-                unsafe { _mm256_loadu_pd(dp.add(i)) }
-            } else {
-                hv
-            };
-            let v = if STEP {
-                // a t + b y (LEAK) or t + b y, with per-element a, b for DIAG.
-                let (av, bv) = if DIAG {
-                    let gv = _mm256_mul_pd(tsv, dv);
-                    (
-                        _mm256_sub_pd(one, _mm256_mul_pd(gv, cv)),
-                        _mm256_mul_pd(gv, ev),
-                    )
-                } else {
-                    (av, bv)
-                };
-                if LEAK {
-                    _mm256_add_pd(_mm256_mul_pd(av, tv), _mm256_mul_pd(bv, yv))
-                } else {
-                    _mm256_add_pd(tv, _mm256_mul_pd(bv, yv))
-                }
-            } else {
-                let inner = if LEAK {
-                    _mm256_sub_pd(_mm256_mul_pd(yv, ev), _mm256_mul_pd(cv, tv))
-                } else {
-                    _mm256_mul_pd(yv, ev)
-                };
-                _mm256_mul_pd(dv, inner)
-            };
-            // SAFETY: as above; `op` is exclusively ours (caller).
-            unsafe { _mm256_storeu_pd(op.add(i), v) };
-            i += 4;
-        }
-        let mut s = [0.0f64; 4];
-        // SAFETY: `s` holds four f64.
-        unsafe { _mm256_storeu_pd(s.as_mut_ptr(), acc) };
-        let mut tail = 0.0;
-        for (i, &yi) in y.iter().enumerate().skip(n4) {
-            // SAFETY: i < n, see above.
-            let t = unsafe { *tp.add(i) };
-            tail += t * yi;
-            let eta = if DIAG { d[i] } else { h };
-            let v = if STEP {
-                let (a, b) = if DIAG {
-                    let g = ts * eta;
-                    (1.0 - g * c, g * ej)
-                } else {
-                    (a, b)
-                };
-                if LEAK { a * t + b * yi } else { t + b * yi }
-            } else {
-                let inner = if LEAK { yi * ej - c * t } else { yi * ej };
-                eta * inner
-            };
-            // SAFETY: as above.
-            unsafe { *op.add(i) = v };
-        }
-        ((s[0] + s[1]) + (s[2] + s[3])) + tail
-    }
-
-    /// Call [`col`] for `form`.
-    ///
-    /// # Safety
-    /// As [`col`].
-    #[target_feature(enable = "avx")]
-    #[inline]
-    #[allow(clippy::too_many_arguments)]
-    unsafe fn col_for<const STEP: bool>(
-        form: RateForm<'_>,
-        ej: f64,
-        ts: f64,
-        y: &[f64],
-        tp: *const f64,
-        op: *mut f64,
-    ) -> f64 {
-        // SAFETY: forwarded from the caller.
-        unsafe {
-            match form {
-                RateForm::ScalarLeak { h, c } => {
-                    col::<false, true, STEP>(h, &[], c, ej, ts, y, tp, op)
-                }
-                RateForm::Scalar { h } => col::<false, false, STEP>(h, &[], 0.0, ej, ts, y, tp, op),
-                RateForm::DiagLeak { d, c } => {
-                    col::<true, true, STEP>(0.0, d, c, ej, ts, y, tp, op)
-                }
-                RateForm::Diag { d } => col::<true, false, STEP>(0.0, d, 0.0, ej, ts, y, tp, op),
-            }
-        }
-    }
-
-    /// Output and rate (no step) over dense column-major `w` and `o`.
-    ///
-    /// # Safety
-    /// The CPU must support AVX; `w.len() == o.len() == y.len() * e_f.len()`,
-    /// a diagonal rate has `y.len()` entries.
-    #[target_feature(enable = "avx")]
-    pub(super) unsafe fn rate_dense(
-        form: RateForm<'_>,
-        y: &[f64],
-        e_f: &[f64],
-        w: &[f64],
-        o: &mut [f64],
-        out_output: &mut [f64],
-    ) {
-        let n = y.len();
-        for (((&ej, r), th), oj) in e_f
-            .iter()
-            .zip(out_output.iter_mut())
-            .zip(w.chunks_exact(n))
-            .zip(o.chunks_exact_mut(n))
-        {
-            // SAFETY: AVX (caller); both columns hold n entries, `oj` is
-            // borrowed mutably and does not overlap `th` (a shared borrow).
-            *r = unsafe { col_for::<false>(form, ej, 0.0, y, th.as_ptr(), oj.as_mut_ptr()) };
-        }
-    }
-
-    /// [`super::step_dense_portable`] with AVX.
-    ///
-    /// # Safety
-    /// The CPU must support AVX; `w.len() == y.len() * e_f.len()`, a
-    /// diagonal rate has `y.len()` entries.
-    #[target_feature(enable = "avx")]
-    pub(super) unsafe fn step_dense(
-        form: RateForm<'_>,
-        y: &[f64],
-        e_f: &[f64],
-        ts: f64,
-        w: &mut [f64],
-        out_output: &mut [f64],
-    ) {
-        let n = y.len();
-        for ((&ej, r), th) in e_f
-            .iter()
-            .zip(out_output.iter_mut())
-            .zip(w.chunks_exact_mut(n))
-        {
-            // SAFETY: AVX is available (caller); every column has n entries
-            // and a diagonal has n entries (caller); the column is borrowed
-            // mutably and read before written element by element.
-            let p = th.as_mut_ptr();
-            *r = unsafe { col_for::<true>(form, ej, ts, y, p, p) };
-        }
-    }
-}
-
-/// The fused pass over a dense column-major weight slice `w` (`n x m`,
-/// `n = y.len()`, `m = e_f.len()`), AVX when the CPU has it. Same bits either
-/// way.
-pub(crate) fn step_dense(
-    form: RateForm<'_>,
-    y: &[f64],
-    e_f: &[f64],
-    ts: f64,
-    w: &mut [f64],
-    out_output: &mut [f64],
-) {
-    let n = y.len();
-    assert_eq!(w.len(), n * e_f.len());
-    assert_eq!(out_output.len(), e_f.len());
-    if let RateForm::DiagLeak { d, .. } | RateForm::Diag { d } = form {
-        assert_eq!(d.len(), n);
-    }
-    if n == 0 {
-        out_output.fill(0.0);
-        return;
-    }
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx") {
-            // SAFETY: AVX is available (checked just above); the lengths were
-            // asserted above.
-            unsafe { avx::step_dense(form, y, e_f, ts, w, out_output) };
-            return;
-        }
-    }
-    step_dense_portable(form, y, e_f, ts, w, out_output);
-}
-
-/// Output and rate without the step (the fused `output_and_rate`) over dense
-/// column-major `w` and `o` with AVX, if the CPU has it; `false` (nothing
-/// written) otherwise, for the caller's portable pass. Same bits.
-pub(crate) fn rate_dense(
-    form: RateForm<'_>,
-    y: &[f64],
-    e_f: &[f64],
-    w: &[f64],
-    o: &mut [f64],
-    out_output: &mut [f64],
-) -> bool {
-    let n = y.len();
-    assert_eq!(w.len(), n * e_f.len());
-    assert_eq!(o.len(), n * e_f.len());
-    assert_eq!(out_output.len(), e_f.len());
-    if let RateForm::DiagLeak { d, .. } | RateForm::Diag { d } = form {
-        assert_eq!(d.len(), n);
-    }
-    #[cfg(target_arch = "x86_64")]
-    {
-        if n > 0 && std::arch::is_x86_feature_detected!("avx") {
-            // SAFETY: AVX is available (checked just above); the lengths
-            // were asserted above.
-            unsafe { avx::rate_dense(form, y, e_f, w, o, out_output) };
-            return true;
-        }
-    }
-    false
-}
-
 #[cfg(test)]
 mod tests {
-    //! The AVX pass and the portable pass give the same bits, and both equal
-    //! the output and the factored Euler step done separately, which is the
-    //! Euler step of the rate to a few ulp.
+    //! Both compilations give the same bits, and equal an independent
+    //! reference written out from the module docs (output association,
+    //! factored step, rate), for every form, column count and row count
+    //! (including tails); the factored step is the Euler step of the rate to
+    //! a few ulp.
     use super::*;
 
     fn lcg(seed: &mut u64) -> f64 {
@@ -410,64 +648,97 @@ mod tests {
         ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
     }
 
+    fn bits(v: &[f64]) -> Vec<u64> {
+        v.iter().map(|x| x.to_bits()).collect()
+    }
+
+    /// The output of one column by the documented association.
+    fn reference_output(t: &[f64], y: &[f64]) -> f64 {
+        let n4 = y.len() / 4 * 4;
+        let mut s = [[0.0f64; 4]; 4];
+        for i in 0..n4 {
+            let (k, l) = (i / 4, i % 4);
+            s[k % 4][l] = t[i].mul_add(y[i], s[k % 4][l]);
+        }
+        let mut tail = 0.0f64;
+        for i in n4..y.len() {
+            tail = t[i].mul_add(y[i], tail);
+        }
+        let v: Vec<f64> = (0..4)
+            .map(|l| (s[0][l] + s[1][l]) + (s[2][l] + s[3][l]))
+            .collect();
+        ((v[0] + v[1]) + (v[2] + v[3])) + tail
+    }
+
     #[test]
-    fn avx_portable_and_separate_passes_agree_bitwise() {
+    #[allow(clippy::needless_range_loop)] // (i, j) index four arrays at once
+    fn both_compilations_equal_the_reference_bitwise() {
         let mut seed = 7;
         for n in [1usize, 3, 4, 5, 11, 44, 88, 91] {
-            for m in [1usize, 2, 3] {
+            for m in [1usize, 2, 3, 5] {
                 let y: Vec<f64> = (0..n).map(|_| lcg(&mut seed).abs()).collect();
                 let e: Vec<f64> = (0..m).map(|_| 3.0 * lcg(&mut seed)).collect();
                 let w0: Vec<f64> = (0..n * m).map(|_| 10.0 * lcg(&mut seed)).collect();
                 let d: Vec<f64> = (0..n).map(|_| 0.1 + lcg(&mut seed).abs()).collect();
                 let etas = [LearningRate::Scalar(0.109), LearningRate::Diagonal(d)];
+                let out_ref: Vec<f64> = (0..m)
+                    .map(|j| reference_output(&w0[j * n..(j + 1) * n], &y))
+                    .collect();
+                for which in [Compiled::Best, Compiled::Portable] {
+                    let mut out = vec![f64::NAN; m];
+                    output_dense(which, &w0, &y, &mut out);
+                    assert_eq!(bits(&out), bits(&out_ref), "output n={n} m={m}");
+                }
                 for eta in &etas {
                     for c in [None, Some(0.37)] {
                         let ts = 1e-4;
                         let form = RateForm::new(eta, c);
-                        // Separate: output (dot), factored Euler step; and
-                        // the Euler step of the rate, `t + ts r`.
-                        let mut out_ref = vec![0.0; m];
-                        let mut w_ref = w0.clone();
-                        let mut w_rate = w0.clone();
+                        let (mut w_step, mut w_rate, mut rate) =
+                            (w0.clone(), w0.clone(), w0.clone());
                         let mut scale = vec![0.0; n * m];
                         for j in 0..m {
-                            let col = &w0[j * n..(j + 1) * n];
-                            out_ref[j] = crate::net::dot(col, &y);
                             for i in 0..n {
-                                let t = col[i];
-                                let g = ts * eta.get(i);
-                                w_ref[j * n + i] = match c {
-                                    Some(c) => (1.0 - g * c) * t + (g * e[j]) * y[i],
-                                    None => t + (g * e[j]) * y[i],
+                                let k = j * n + i;
+                                let (t, h) = (w0[k], eta.get(i));
+                                let g = ts * h;
+                                w_step[k] = match c {
+                                    Some(c) => (-g).mul_add(c, 1.0).mul_add(t, (g * e[j]) * y[i]),
+                                    None => (g * e[j]).mul_add(y[i], t),
                                 };
-                                let inner = match c {
-                                    Some(c) => y[i] * e[j] - c * t,
-                                    None => y[i] * e[j],
+                                rate[k] = match c {
+                                    Some(c) => h * (y[i] * e[j] - c * t),
+                                    None => h * (y[i] * e[j]),
                                 };
-                                w_rate[j * n + i] = t + ts * (eta.get(i) * inner);
-                                scale[j * n + i] = t.abs()
-                                    + ts * eta.get(i)
-                                        * ((y[i] * e[j]).abs() + c.unwrap_or(0.0) * t.abs());
+                                w_rate[k] = t + ts * rate[k];
+                                scale[k] = t.abs()
+                                    + g * ((y[i] * e[j]).abs() + c.unwrap_or(0.0) * t.abs());
                             }
                         }
                         for k in 0..n * m {
-                            let d = (w_ref[k] - w_rate[k]).abs();
+                            let diff = (w_step[k] - w_rate[k]).abs();
                             assert!(
-                                d <= 4.0 * f64::EPSILON * scale[k],
-                                "factored vs rate step: {d:e}"
+                                diff <= 4.0 * f64::EPSILON * scale[k],
+                                "factored vs rate step: {diff:e}"
                             );
                         }
-                        let mut out_p = vec![0.0; m];
-                        let mut w_p = w0.clone();
-                        step_dense_portable(form, &y, &e, ts, &mut w_p, &mut out_p);
-                        let mut out_f = vec![0.0; m];
-                        let mut w_f = w0.clone();
-                        step_dense(form, &y, &e, ts, &mut w_f, &mut out_f);
-                        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-                        assert_eq!(bits(&out_p), bits(&out_ref), "output n={n} m={m}");
-                        assert_eq!(bits(&w_p), bits(&w_ref), "weights n={n} m={m}");
-                        assert_eq!(bits(&out_f), bits(&out_ref), "output n={n} m={m}");
-                        assert_eq!(bits(&w_f), bits(&w_ref), "weights n={n} m={m}");
+                        for which in [Compiled::Best, Compiled::Portable] {
+                            let mut o = vec![f64::NAN; m];
+                            let mut w = w0.clone();
+                            step_dense(which, form, &y, &e, ts, &mut w, &mut o);
+                            assert_eq!(bits(&o), bits(&out_ref), "step output n={n} m={m}");
+                            assert_eq!(bits(&w), bits(&w_step), "step n={n} m={m}");
+                            let mut o = vec![f64::NAN; m];
+                            let mut r = vec![f64::NAN; n * m];
+                            rate_dense(which, form, &y, &e, &w0, &mut r, &mut o);
+                            assert_eq!(bits(&o), bits(&out_ref), "rate output n={n} m={m}");
+                            assert_eq!(bits(&r), bits(&rate), "rate n={n} m={m}");
+                        }
+                        let mut w = w0.clone();
+                        let mut o = vec![f64::NAN; m];
+                        let view = faer::MatMut::from_column_major_slice_mut(&mut w, n, m);
+                        step_strided(form, &y, &e, ts, view, &mut o);
+                        assert_eq!(bits(&o), bits(&out_ref), "strided output n={n} m={m}");
+                        assert_eq!(bits(&w), bits(&w_step), "strided step n={n} m={m}");
                     }
                 }
             }

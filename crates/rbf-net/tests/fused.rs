@@ -6,7 +6,8 @@
 //! `Theta^T Y` (eq. 19) to rounding. Likewise `output_and_step` gives the
 //! output of `network_output` bit for bit and steps the weights: for the
 //! leakage laws (and the dead zone and `AnyLaw` around them) by the factored
-//! forward-Euler step `(1 - ts eta_i c) t + (ts eta_i e_j) y_i`, bit for bit,
+//! forward-Euler step `(1 - ts eta_i c) t + (ts eta_i e_j) y_i` (with
+//! fused multiply-adds, as `rbf_net`'s docs give it), bit for bit,
 //! which equals `t + ts * rate` to a few ulp; for the others (projection, a
 //! law with the defaults) by `t + ts * rate` and `project`, bit for bit.
 
@@ -126,8 +127,10 @@ fn stepped_separately(
         for i in 0..n {
             let (t, g) = (th[j * n + i], ts * eta.get(i));
             let v = match c {
-                Some(c) => (1.0 - g * c) * t + (g * e[j]) * y[i],
-                None => t + (g * e[j]) * y[i],
+                // fma(a, t, b y) with a = fma(-g, c, 1), b = g e_j; or
+                // fma(b, y, t).
+                Some(c) => (-g).mul_add(c, 1.0).mul_add(t, (g * e[j]) * y[i]),
+                None => (g * e[j]).mul_add(y[i], t),
             };
             // The same step as the rate's, to a few ulp of its terms.
             let scale = t.abs() + g * ((y[i] * e[j]).abs() + c.unwrap_or(0.0) * t.abs());
