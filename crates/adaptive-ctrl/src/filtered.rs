@@ -28,14 +28,13 @@ pub fn filtered_error(e: &[f64], edot: &[f64], lambda: &[f64], out: &mut [f64]) 
 /// The sign function with `sgn(0) = 0` (PAPER_SCENARIO.md): `1` for
 /// positive, `-1` for negative input, `0` for `+-0` and for NaN.
 ///
-/// Unlike [`f64::signum`], which maps `+0.0` to `1.0`.
+/// Unlike [`f64::signum`], which maps `+0.0` to `1.0`. Written as the
+/// difference of two comparisons, which compiles without branches: the sign
+/// of a chattering `e_f` flips from sample to sample, and a branch on it
+/// would be mispredicted about half the time.
 #[inline(always)]
 pub fn sgn(x: f64) -> f64 {
-    if x > 0.0 {
-        1.0
-    } else if x < 0.0 {
-        -1.0
-    } else {
-        0.0
-    }
+    let pos = if x > 0.0 { 1.0 } else { 0.0 };
+    let neg = if x < 0.0 { 1.0 } else { 0.0 };
+    pos - neg
 }

@@ -35,6 +35,7 @@ impl NetworkInput {
     /// Write `x` for the joints `joints` (indices into the full-dof vectors of
     /// `meas` and `reference`) into `out` (length
     /// [`n_inputs`](Self::n_inputs)`(joints.len())`). Does not allocate.
+    #[inline]
     pub fn build(
         &self,
         joints: &[usize],

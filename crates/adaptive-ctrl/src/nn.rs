@@ -276,16 +276,19 @@ impl<B: Basis, L: LearningLaw> NnAdaptive<B, L> {
         debug_assert_eq!(reference.qdd.len(), self.dof);
         debug_assert_eq!(torque_out.len(), self.dof);
         let mut e_f_l1 = 0.0;
-        for i in 0..self.joints.len() {
-            let j = self.joints[i];
+        for (((&j, &lambda), &k), e_f) in self
+            .joints
+            .iter()
+            .zip(&self.lambda)
+            .zip(&self.k)
+            .zip(&mut self.e_f)
+        {
             let e = meas.q[j] - reference.q[j];
             let edot = meas.qd[j] - reference.qd[j];
-            let ef = filtered_error_scalar(e, edot, self.lambda[i]);
-            self.e_f[i] = ef;
+            let ef = filtered_error_scalar(e, edot, lambda);
+            *e_f = ef;
             e_f_l1 += ef.abs();
-        }
-        for i in 0..self.joints.len() {
-            torque_out[self.joints[i]] = -self.k[i] * self.e_f[i];
+            torque_out[j] = -k * ef;
         }
         e_f_l1
     }
