@@ -354,19 +354,8 @@ unsafe fn pass<L: Lanes, const M: usize, const DIAG: bool, const LEAK: bool, con
         }
         i += 16;
     }
-    // The last zero to three chunks, with constant accumulator indices (a
-    // loop over `acc` would keep the accumulators in memory).
-    let rest = (n4 - n16) / 4;
-    if rest > 0 {
-        chunk(i, &mut acc[0]);
-        i += 4;
-    }
-    if rest > 1 {
-        chunk(i, &mut acc[1]);
-        i += 4;
-    }
-    if rest > 2 {
-        chunk(i, &mut acc[2]);
+    for s in acc.iter_mut().take((n4 - n16) / 4) {
+        chunk(i, s);
         i += 4;
     }
     let mut tail = [0.0f64; M];
