@@ -50,13 +50,17 @@ pub(crate) fn dot_cols(a: MatRef<'_, f64>, b: MatRef<'_, f64>, j: usize) -> f64 
 ///
 /// Each output is summed by fused multiply-adds into sixteen accumulators
 /// in a fixed order: chunk `k` of four rows (rows `4k..4k+4`, for the first
-/// `4 floor(n/4)`) into `s[k mod 4][0..4]`, the remaining rows into a
-/// scalar `tail`, in order; then `v_l = (s[0][l] + s[1][l]) + (s[2][l] +
-/// s[3][l])` and `((v_0 + v_1) + (v_2 + v_3)) + tail`. Every fused pass of the learning
-/// laws uses the same association, so their outputs have the same bits. Column-contiguous views (row stride 1, e.g.
-/// built by `MatRef::from_column_major_slice`) take the vectorized pass
-/// (AVX2 and FMA when the CPU has them); other views use element access with
-/// the same operations (same bits).
+/// `4 floor(n/4)`) into `s[k mod 4][0..4]`, the remaining rows into a scalar
+/// `tail`, in order; then `v_l = (s[0][l] + s[1][l]) + (s[2][l] + s[3][l])`
+/// and `((v_0 + v_1) + (v_2 + v_3)) + tail`. Every fused pass of the
+/// learning laws uses the same association, so their outputs have the same
+/// bits. Column-contiguous views (row stride 1, e.g. built by
+/// `MatRef::from_column_major_slice`) take the vectorized pass (AVX2 and FMA
+/// when the CPU has them); other views use element access with the same
+/// operations (same bits).
+///
+/// Panics if the shapes disagree (`weights.nrows() != y.len()` or
+/// `weights.ncols() != out.len()`).
 pub fn network_output(weights: MatRef<'_, f64>, y: &[f64], out: &mut [f64]) {
     assert_eq!(weights.nrows(), y.len(), "weights must have n_basis rows");
     assert_eq!(weights.ncols(), out.len(), "one output per weight column");

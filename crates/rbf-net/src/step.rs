@@ -6,7 +6,7 @@
 //! `g_i = ts eta_i`:
 //!
 //! ```text
-//! out_j    = sum_i t y_i             four accumulators s_l, s_l = fma(t, y_i, s_l)
+//! out_j    = sum_i t y_i             by fused multiply-adds, association below
 //! rate     = eta_i (y_i e_j - c t)   (no leakage: eta_i (y_i e_j)), as `weight_rate`
 //! Theta_ij = fma(a_i, t, b_ij y_i),  a_i = fma(-g_i, c, 1),  b_ij = g_i e_j
 //! Theta_ij = fma(b_ij, y_i, t)       (no leakage)
@@ -25,12 +25,13 @@
 //! equal to `t + ts * rate` up to rounding (a few ulp; tested). For a scalar
 //! `eta`, `a` and `b_j` are computed once per column.
 //!
-//! **One source, two compilations.** The pass is written once with
-//! `f64::mul_add` and compiled twice: with AVX2 and FMA enabled (chosen at
-//! run time; LLVM turns the four lanes into one vector instruction) and for
-//! the baseline target. Each operation is an exactly rounded IEEE operation
-//! in a fixed order, so the two give the same bits (tested); on a CPU
-//! without FMA the baseline's `mul_add` is a correct but slow library call.
+//! **One source, two compilations.** The pass is written once over a
+//! four-lane value type and compiled twice: with `__m256d` intrinsics in a
+//! function with AVX2 and FMA enabled (chosen at run time), and with
+//! `[f64; 4]` and `f64::mul_add` for the baseline target. Each operation is
+//! an exactly rounded IEEE operation in a fixed order, so the two give the
+//! same bits (tested); on a CPU without FMA the baseline's `mul_add` is a
+//! correct but slow library call.
 //! Columns are processed two at a time (sharing the loads of `y`); the
 //! grouping does not change any column's operations.
 
@@ -69,11 +70,11 @@ impl<'a> RateForm<'a> {
     }
 }
 
-/// What a pass writes besides the output.
+/// Pass mode: the output only.
 const OUTPUT: u8 = 0;
-/// Writes the rate of every weight.
+/// Pass mode: the output, and the rate of every weight.
 const RATE: u8 = 1;
-/// Replaces every weight by its Euler step.
+/// Pass mode: the output, and every weight replaced by its Euler step.
 const STEP: u8 = 2;
 
 /// The leakage factor `a = fma(-g, c, 1) = 1 - g c` (one rounding).
