@@ -50,11 +50,11 @@ impl NetworkInput {
                 let (xq, rest) = out.split_at_mut(m);
                 let (xqd, rest) = rest.split_at_mut(m);
                 let (xqdd, xs) = rest.split_at_mut(m);
-                for (i, &j) in joints.iter().enumerate() {
-                    xq[i] = reference.q[j];
-                    xqd[i] = reference.qd[j];
-                    xqdd[i] = reference.qdd[j];
-                    xs[i] = sgn(meas.qd[j]);
+                for ((((&j, q), qd), qdd), s) in joints.iter().zip(xq).zip(xqd).zip(xqdd).zip(xs) {
+                    *q = reference.q[j];
+                    *qd = reference.qd[j];
+                    *qdd = reference.qdd[j];
+                    *s = sgn(meas.qd[j]);
                 }
             }
         }

@@ -9,9 +9,9 @@ use rbf_net::{Basis, LearningLaw, frobenius_norm};
 use crate::controller::{AdaptiveSummary, Controller, Measurement, Reference};
 use crate::decentralized::JointController;
 use crate::error::CtrlError;
-use crate::filtered::filtered_error_scalar;
+use crate::filtered::{filtered_error_scalar, sgn};
 use crate::input::NetworkInput;
-use crate::sliding::SlidingGainLaw;
+use crate::sliding::{SlidingGainLaw, SwitchFn};
 
 /// The network part of an [`NnAdaptive`] controller: a basis, its learning
 /// law, the input map and the initial weights.
@@ -300,9 +300,11 @@ impl<B: Basis, L: LearningLaw> NnAdaptive<B, L> {
         let Some(s) = &self.sliding else {
             return 0.0;
         };
-        let switch = s.switch();
-        for (&j, &ef) in self.joints.iter().zip(&self.e_f) {
-            torque_out[j] -= eps_hat * switch.eval(ef);
+        let joints = self.joints.iter().zip(&self.e_f);
+        // One loop per switching function (the match outside the loop).
+        match s.switch() {
+            SwitchFn::Sign => joints.for_each(|(&j, &ef)| torque_out[j] -= eps_hat * sgn(ef)),
+            switch => joints.for_each(|(&j, &ef)| torque_out[j] -= eps_hat * switch.eval(ef)),
         }
         s.rate(e_f_l1, eps_hat)
     }
