@@ -3,7 +3,11 @@
 //! An [`OdeSystem`] is a pure rate function `dx/dt = f(t, x)`; an
 //! [`Integrator`] advances `x` in place by one step `h`. Each integrator owns
 //! its stage buffers, sized once at construction for a given dimension, so a
-//! step never allocates and never clones the state.
+//! step never allocates and never clones the state. [`Rk4`] keeps the stages
+//! of 4- and 6-dimensional states (robots of two and three joints) in local
+//! arrays instead, which the compiler keeps in registers when the rate
+//! function is inlined: the same operations, the same bits, about a fifth
+//! less time for the paper's plant.
 
 use std::fmt;
 use std::str::FromStr;
@@ -33,6 +37,10 @@ pub trait Integrator {
 ///
 /// `k1 = f(t, x)`, `k2 = f(t + h/2, x + h/2 k1)`, `k3 = f(t + h/2, x + h/2 k2)`,
 /// `k4 = f(t + h, x + h k3)`, `x += h/6 (k1 + 2 k2 + 2 k3 + k4)`.
+///
+/// States of dimension 4 and 6 take a step with its stages in local arrays
+/// (module docs); every other dimension uses the buffers sized by
+/// [`new`](Self::new). Both do the same operations (tested bit for bit).
 #[derive(Debug, Clone)]
 pub struct Rk4 {
     k1: Vec<f64>,
@@ -60,12 +68,40 @@ impl Rk4 {
     }
 }
 
-impl Integrator for Rk4 {
-    #[inline]
-    fn step<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, t: f64, h: f64, x: &mut [f64]) {
+impl Rk4 {
+    /// The step with the stages in local arrays of the state's exact size
+    /// `N` (same operations, same order as the general step, so the same
+    /// bits): with the rate function inlined they stay in registers instead
+    /// of making a round trip through memory at every stage.
+    #[inline(always)]
+    fn step_fixed<const N: usize, S: OdeSystem + ?Sized>(
+        sys: &mut S,
+        t: f64,
+        h: f64,
+        x: &mut [f64; N],
+    ) {
+        let half = 0.5 * h;
+        let mut k1 = [0.0; N];
+        let mut k2 = [0.0; N];
+        let mut k3 = [0.0; N];
+        let mut k4 = [0.0; N];
+        sys.rhs(t, x, &mut k1);
+        let tmp: [f64; N] = core::array::from_fn(|i| x[i] + half * k1[i]);
+        sys.rhs(t + half, &tmp, &mut k2);
+        let tmp: [f64; N] = core::array::from_fn(|i| x[i] + half * k2[i]);
+        sys.rhs(t + half, &tmp, &mut k3);
+        let tmp: [f64; N] = core::array::from_fn(|i| x[i] + h * k3[i]);
+        sys.rhs(t + h, &tmp, &mut k4);
+        let sixth = h / 6.0;
+        for i in 0..N {
+            x[i] += sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+    }
+
+    /// The step for any dimension, stages in the owned buffers.
+    #[inline(always)]
+    fn step_general<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, t: f64, h: f64, x: &mut [f64]) {
         let n = self.k1.len();
-        debug_assert_eq!(x.len(), n);
-        debug_assert_eq!(sys.dim(), n);
         let x = &mut x[..n];
         let half = 0.5 * h;
         sys.rhs(t, x, &mut self.k1);
@@ -91,6 +127,23 @@ impl Integrator for Rk4 {
         {
             *xi += sixth * (a + 2.0 * b + 2.0 * c + d);
         }
+    }
+}
+
+impl Integrator for Rk4 {
+    #[inline]
+    fn step<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, t: f64, h: f64, x: &mut [f64]) {
+        let n = self.k1.len();
+        debug_assert_eq!(x.len(), n);
+        debug_assert_eq!(sys.dim(), n);
+        // Robots of three and two joints (the paper's: 6 states).
+        if let Ok(x) = <&mut [f64; 6]>::try_from(&mut *x) {
+            return Self::step_fixed(sys, t, h, x);
+        }
+        if let Ok(x) = <&mut [f64; 4]>::try_from(&mut *x) {
+            return Self::step_fixed(sys, t, h, x);
+        }
+        self.step_general(sys, t, h, x);
     }
 }
 
@@ -199,6 +252,51 @@ impl Integrator for AnyIntegrator {
         match self {
             Self::Rk4(i) => i.step(sys, t, h, x),
             Self::Euler(i) => i.step(sys, t, h, x),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The fixed-size RK4 step (states of 4 and 6) performs the operations of
+    //! the general step: same bits, step after step, on a nonlinear system.
+    use super::*;
+
+    /// A nonlinear, time-varying, coupled system of any dimension.
+    struct Coupled(usize);
+    impl OdeSystem for Coupled {
+        fn dim(&self) -> usize {
+            self.0
+        }
+        fn rhs(&mut self, t: f64, x: &[f64], dxdt: &mut [f64]) {
+            let n = self.0;
+            for i in 0..n {
+                dxdt[i] = (x[(i + 1) % n]).sin() * (1.0 + t) - 0.3 * x[i] * x[i] + 0.1 * i as f64;
+            }
+        }
+    }
+
+    #[test]
+    fn fixed_size_step_equals_general_step_bitwise() {
+        for n in [4usize, 6] {
+            let mut sys = Coupled(n);
+            let mut fixed = Rk4::new(n);
+            let mut general = Rk4::new(n);
+            let mut a: Vec<f64> = (0..n).map(|i| 0.2 * i as f64 - 0.5).collect();
+            let mut b = a.clone();
+            let mut moved = false;
+            for k in 0..200 {
+                let t = k as f64 * 0.01;
+                fixed.step(&mut sys, t, 0.01, &mut a);
+                general.step_general(&mut sys, t, 0.01, &mut b);
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&a), bits(&b), "n = {n}, step {k}");
+                moved |= a
+                    .iter()
+                    .zip((0..n).map(|i| 0.2 * i as f64 - 0.5))
+                    .any(|(x, x0)| (x - x0).abs() > 0.1);
+            }
+            assert!(moved, "the state must actually evolve (n = {n})");
         }
     }
 }

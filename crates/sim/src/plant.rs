@@ -373,19 +373,36 @@ impl<R: RobotDynamics> OdeSystem for PlantOde<'_, R> {
         2 * self.dof
     }
 
-    #[inline]
+    // Always inlined into the integrator's stages.
+    #[inline(always)]
     fn rhs(&mut self, t: f64, x: &[f64], dxdt: &mut [f64]) {
-        let n = self.dof;
+        // Lengths known at compile time for two and three joints: with the
+        // stages of `Rk4` in local arrays, the whole step then stays in
+        // registers (same operations either way).
+        match self.dof {
+            3 => self.rhs_n::<3>(t, x, dxdt),
+            2 => self.rhs_n::<2>(t, x, dxdt),
+            _ => self.rhs_n::<0>(t, x, dxdt),
+        }
+    }
+}
+
+impl<R: RobotDynamics> PlantOde<'_, R> {
+    /// [`OdeSystem::rhs`] for `N = dof` joints (`N = 0`: any number).
+    #[inline(always)]
+    fn rhs_n<const N: usize>(&mut self, t: f64, x: &[f64], dxdt: &mut [f64]) {
+        let n = if N == 0 { self.dof } else { N };
         let (q, qd) = x.split_at(n);
         let (dq, dqd) = dxdt.split_at_mut(n);
+        let (qd, dqd) = (&qd[..n], &mut dqd[..n]);
         copy_small(dq, qd);
         let ws = &mut self.ws;
+        let u = &self.u[..n];
         if self.bare {
-            self.robot
-                .forward_dynamics(q, qd, &self.u, &mut ws.dyn_ws, dqd);
+            self.robot.forward_dynamics(q, qd, u, &mut ws.dyn_ws, dqd);
         } else {
             self.plant
-                .applied_force(t, qd, &self.u, &mut ws.friction, &mut ws.force);
+                .applied_force(t, qd, u, &mut ws.friction, &mut ws.force);
             self.robot
                 .forward_dynamics(q, qd, &ws.force, &mut ws.dyn_ws, dqd);
         }
