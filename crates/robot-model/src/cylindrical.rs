@@ -315,8 +315,9 @@ impl RobotDynamics for CylindricalRobot {
     }
 
     /// Closed form: `qdd = [(u_0 - h_0)/m_R, (u_1 - h_1)/I(gamma), (u_2 - m_R g)/m_R]`
-    /// (the robot's own friction is zero). `ws` is not used.
-    #[inline]
+    /// (the robot's own friction is zero). `ws` is not used. Always inlined:
+    /// a few operations, in a simulator's inner loop.
+    #[inline(always)]
     fn forward_dynamics(
         &self,
         q: &[f64],

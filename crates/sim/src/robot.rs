@@ -59,6 +59,20 @@ macro_rules! dispatch {
     };
 }
 
+/// The two-link arm's forward dynamics (a Cholesky solve), kept out of line
+/// so that [`AnyRobot::forward_dynamics`] stays small enough to inline.
+#[inline(never)]
+fn two_link_forward_dynamics(
+    r: &TwoLinkPlanar,
+    q: &[f64],
+    qd: &[f64],
+    u: &[f64],
+    ws: &mut DynamicsWorkspace,
+    qdd_out: &mut [f64],
+) {
+    r.forward_dynamics(q, qd, u, ws, qdd_out)
+}
+
 impl RobotDynamics for AnyRobot {
     #[inline]
     fn dof(&self) -> usize {
@@ -99,7 +113,10 @@ impl RobotDynamics for AnyRobot {
     fn mass_diagonal_lower_bounds(&self, out: &mut [f64]) {
         dispatch!(self, r => r.mass_diagonal_lower_bounds(out))
     }
-    #[inline]
+    /// Always inlined: the cylindrical robot's closed form then sits in the
+    /// integrator's stage code (its inputs and outputs stay in registers);
+    /// the two-link arm's solve remains a call.
+    #[inline(always)]
     fn forward_dynamics(
         &self,
         q: &[f64],
@@ -108,7 +125,10 @@ impl RobotDynamics for AnyRobot {
         ws: &mut DynamicsWorkspace,
         qdd_out: &mut [f64],
     ) {
-        dispatch!(self, r => r.forward_dynamics(q, qd, u, ws, qdd_out))
+        match self {
+            AnyRobot::Cylindrical(r) => r.forward_dynamics(q, qd, u, ws, qdd_out),
+            AnyRobot::TwoLink(r) => two_link_forward_dynamics(r, q, qd, u, ws, qdd_out),
+        }
     }
     #[inline]
     fn inverse_dynamics(
