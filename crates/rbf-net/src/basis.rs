@@ -112,7 +112,7 @@ fn linspace(field_lo: &'static str, lo: f64, hi: f64, n: usize) -> Result<Vec<f6
 
 /// `1 / k!` for `k = 0..=17` (successive division; the rounding of the
 /// higher coefficients is irrelevant because they multiply `t^k <= 8^-k`).
-const INV_FACT: [f64; 18] = {
+pub(crate) const INV_FACT: [f64; 18] = {
     let mut t = [1.0f64; 18];
     let mut k = 1;
     while k < 18 {

@@ -56,16 +56,8 @@ const LN2_LO: f64 = 1.908_214_929_270_587_7e-10; // 0x3dea39ef35793c76
 /// `2^52 + 2^51`: adding and subtracting it rounds to the nearest integer
 /// (ties to even); the integer then sits in the low mantissa bits.
 const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
-/// `1 / k!`, `k = 0..=12` (successive division).
-const INV_FACT: [f64; 13] = {
-    let mut f = [1.0f64; 13];
-    let mut k = 1;
-    while k < 13 {
-        f[k] = f[k - 1] / k as f64;
-        k += 1;
-    }
-    f
-};
+// `1 / k!` (successive division); the kernel uses `k = 0..=12`.
+use crate::basis::INV_FACT;
 
 /// `exp(t)` for `|t| <= 100` (what the fast path feeds it), within about
 /// 2 ulp: `t = k ln 2 + r` with `k = round(t / ln 2)` (`|r| <= 0.347`), the
@@ -78,7 +70,7 @@ pub(crate) fn exp_kernel(t: f64) -> f64 {
     let k = kk - ROUND_MAGIC;
     let r = (-k).mul_add(LN2_HI, t);
     let r = (-k).mul_add(LN2_LO, r);
-    let f = INV_FACT;
+    let f = &INV_FACT;
     let r2 = r * r;
     let r4 = r2 * r2;
     let r8 = r4 * r4;
