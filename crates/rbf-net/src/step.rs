@@ -385,45 +385,14 @@ unsafe fn pass<L: Lanes, const M: usize, const DIAG: bool, const LEAK: bool, con
     }
 }
 
-/// [`pass`] for `form`.
-///
-/// # Safety
-/// As [`pass`].
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-unsafe fn pass_for<L: Lanes, const M: usize, const MODE: u8>(
-    form: RateForm<'_>,
-    ts: f64,
-    e: &[f64],
-    y: &[f64],
-    tp: *const f64,
-    op: *mut f64,
-    out: &mut [f64],
-) {
-    // SAFETY: forwarded from the caller.
-    unsafe {
-        match form {
-            RateForm::ScalarLeak { h, c } => {
-                pass::<L, M, false, true, MODE>(h, &[], c, ts, e, y, tp, op, out)
-            }
-            RateForm::Scalar { h } => {
-                pass::<L, M, false, false, MODE>(h, &[], 0.0, ts, e, y, tp, op, out)
-            }
-            RateForm::DiagLeak { d, c } => {
-                pass::<L, M, true, true, MODE>(0.0, d, c, ts, e, y, tp, op, out)
-            }
-            RateForm::Diag { d } => {
-                pass::<L, M, true, false, MODE>(0.0, d, 0.0, ts, e, y, tp, op, out)
-            }
-        }
-    }
-}
-
-/// One pass's operands: the form, `ts`, the `e_j`, `y`, the weights at
-/// `tp`, the rates or stepped weights at `op`, the outputs. The contract of
-/// [`pass`] holds for all `out.len()` columns.
+/// One pass's operands: the form's parameters (`h` for a scalar rate, `d`
+/// for a diagonal one, `c` the leakage coefficient; see [`RateForm`]), `ts`,
+/// the `e_j`, `y`, the weights at `tp`, the rates or stepped weights at `op`,
+/// the outputs. The contract of [`pass`] holds for all `out.len()` columns.
 struct Job<'a> {
-    form: RateForm<'a>,
+    h: f64,
+    d: &'a [f64],
+    c: f64,
     ts: f64,
     e: &'a [f64],
     y: &'a [f64],
@@ -432,14 +401,16 @@ struct Job<'a> {
     out: &'a mut [f64],
 }
 
-/// Every column of `job`, two at a time.
+/// Every column of `job`, two at a time, for one form (`DIAG`, `LEAK`).
 ///
 /// # Safety
 /// As [`pass`], for the `out.len()` columns of `job`.
 #[inline(always)]
-unsafe fn columns<L: Lanes, const MODE: u8>(job: Job<'_>) {
+unsafe fn columns<L: Lanes, const MODE: u8, const DIAG: bool, const LEAK: bool>(job: Job<'_>) {
     let Job {
-        form,
+        h,
+        d,
+        c,
         ts,
         e,
         y,
@@ -458,10 +429,10 @@ unsafe fn columns<L: Lanes, const MODE: u8>(job: Job<'_>) {
         unsafe {
             let (t, o) = (tp.add(j * n), op.wrapping_add(j * n));
             if m - j >= 2 {
-                pass_for::<L, 2, MODE>(form, ts, ej, y, t, o, oj);
+                pass::<L, 2, DIAG, LEAK, MODE>(h, d, c, ts, ej, y, t, o, oj);
                 j += 2;
             } else {
-                pass_for::<L, 1, MODE>(form, ts, ej, y, t, o, oj);
+                pass::<L, 1, DIAG, LEAK, MODE>(h, d, c, ts, ej, y, t, o, oj);
                 j += 1;
             }
         }
@@ -474,9 +445,9 @@ unsafe fn columns<L: Lanes, const MODE: u8>(job: Job<'_>) {
 /// The CPU must support AVX2 and FMA; otherwise as [`columns`].
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn columns_fma<const MODE: u8>(job: Job<'_>) {
+unsafe fn columns_fma<const MODE: u8, const DIAG: bool, const LEAK: bool>(job: Job<'_>) {
     // SAFETY: forwarded from the caller; the CPU has AVX2 and FMA.
-    unsafe { columns::<core::arch::x86_64::__m256d, MODE>(job) }
+    unsafe { columns::<core::arch::x86_64::__m256d, MODE, DIAG, LEAK>(job) }
 }
 
 /// [`columns`] compiled for the baseline target.
@@ -484,9 +455,9 @@ unsafe fn columns_fma<const MODE: u8>(job: Job<'_>) {
 /// # Safety
 /// As [`columns`].
 #[inline(never)]
-unsafe fn columns_portable<const MODE: u8>(job: Job<'_>) {
+unsafe fn columns_portable<const MODE: u8, const DIAG: bool, const LEAK: bool>(job: Job<'_>) {
     // SAFETY: forwarded from the caller.
-    unsafe { columns::<[f64; 4], MODE>(job) }
+    unsafe { columns::<[f64; 4], MODE, DIAG, LEAK>(job) }
 }
 
 /// Whether this CPU runs the AVX2 + FMA compilation.
@@ -512,20 +483,44 @@ pub(crate) enum Compiled {
     Portable,
 }
 
-/// Run [`columns`] in the compilation `which`.
+/// Run [`columns`] for `form` in the compilation `which`. Each form has its
+/// own compiled function (small, with its constants in registers); the OUTPUT
+/// pass reads no rate parameters and has one.
 ///
 /// # Safety
 /// As [`columns`].
-unsafe fn run<const MODE: u8>(which: Compiled, job: Job<'_>) {
-    #[cfg(target_arch = "x86_64")]
-    if which == Compiled::Best && has_fma() {
-        // SAFETY: the CPU has AVX2 and FMA (just checked); the rest is
-        // forwarded from the caller.
-        return unsafe { columns_fma::<MODE>(job) };
+unsafe fn run<const MODE: u8>(which: Compiled, form: RateForm<'_>, job: Job<'_>) {
+    /// The compiled `columns` for `DIAG`, `LEAK` in `which`.
+    ///
+    /// # Safety
+    /// As [`columns`].
+    #[inline(always)]
+    unsafe fn go<const MODE: u8, const DIAG: bool, const LEAK: bool>(
+        which: Compiled,
+        job: Job<'_>,
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if which == Compiled::Best && has_fma() {
+            // SAFETY: the CPU has AVX2 and FMA (just checked); the rest is
+            // forwarded from the caller.
+            return unsafe { columns_fma::<MODE, DIAG, LEAK>(job) };
+        }
+        let _ = which;
+        // SAFETY: forwarded from the caller.
+        unsafe { columns_portable::<MODE, DIAG, LEAK>(job) }
     }
-    let _ = which;
-    // SAFETY: forwarded from the caller.
-    unsafe { columns_portable::<MODE>(job) }
+    // SAFETY (every arm): forwarded from the caller.
+    unsafe {
+        if MODE == OUTPUT {
+            return go::<MODE, false, false>(which, job);
+        }
+        match form {
+            RateForm::ScalarLeak { h, c } => go::<MODE, false, true>(which, Job { h, c, ..job }),
+            RateForm::Scalar { h } => go::<MODE, false, false>(which, Job { h, ..job }),
+            RateForm::DiagLeak { d, c } => go::<MODE, true, true>(which, Job { d, c, ..job }),
+            RateForm::Diag { d } => go::<MODE, true, false>(which, Job { d, ..job }),
+        }
+    }
 }
 
 /// Check the shapes shared by the dense passes.
@@ -543,7 +538,9 @@ pub(crate) fn output_dense(which: Compiled, w: &[f64], y: &[f64], out: &mut [f64
     let form = RateForm::Scalar { h: 0.0 };
     check(form, y.len(), out.len(), w.len(), out.len());
     let job = Job {
-        form,
+        h: 0.0,
+        d: &[],
+        c: 0.0,
         ts: 0.0,
         e: &[],
         y,
@@ -553,7 +550,7 @@ pub(crate) fn output_dense(which: Compiled, w: &[f64], y: &[f64], out: &mut [f64
     };
     // SAFETY: `w` holds the m n readable elements; the OUTPUT pass reads no
     // `e` and writes nothing through `op`.
-    unsafe { run::<OUTPUT>(which, job) };
+    unsafe { run::<OUTPUT>(which, form, job) };
 }
 
 /// Output and rate over dense column-major `w` (read) and `o` (written),
@@ -572,7 +569,9 @@ pub(crate) fn rate_dense(
     check(form, n, m, w.len(), out_output.len());
     assert_eq!(o.len(), n * m);
     let job = Job {
-        form,
+        h: 0.0,
+        d: &[],
+        c: 0.0,
         ts: 0.0,
         e: e_f,
         y,
@@ -582,7 +581,7 @@ pub(crate) fn rate_dense(
     };
     // SAFETY: `w` and `o` hold the m n elements, `o` is borrowed mutably, so
     // it does not overlap `w`; shapes checked above.
-    unsafe { run::<RATE>(which, job) };
+    unsafe { run::<RATE>(which, form, job) };
 }
 
 /// The fused output + Euler step over a dense column-major weight block `w`
@@ -600,7 +599,9 @@ pub(crate) fn step_dense(
     check(form, n, m, w.len(), out_output.len());
     let p = w.as_mut_ptr();
     let job = Job {
-        form,
+        h: 0.0,
+        d: &[],
+        c: 0.0,
         ts,
         e: e_f,
         y,
@@ -610,7 +611,7 @@ pub(crate) fn step_dense(
     };
     // SAFETY: `w` holds the m n elements and is borrowed mutably; the pass
     // reads and writes it in place (`op == tp`); shapes checked above.
-    unsafe { run::<STEP>(which, job) };
+    unsafe { run::<STEP>(which, form, job) };
 }
 
 /// The fused pass for any view (row and column strides arbitrary): the output
