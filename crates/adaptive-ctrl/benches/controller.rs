@@ -15,6 +15,14 @@ use adaptive_ctrl::paper::{self, PaperVariant};
 use adaptive_ctrl::{Controller, Measurement, Reference};
 use criterion::{Criterion, criterion_group, criterion_main};
 
+/// A reference of the paper's magnitudes (`q_d`, `qd_d`, `qdd_d`) with no
+/// component exactly -1, 0 or 1 (see `bench_step`).
+const REFERENCE: ([f64; 3], [f64; 3], [f64; 3]) = (
+    [0.2828, 0.7, 0.0123],
+    [0.0444, -0.1571, 0.0339],
+    [-0.05, 0.02, -0.0017],
+);
+
 fn bench_step<C: Controller>(c: &mut Criterion, name: &str, mut ctrl: C) {
     // A state away from zero so that no multiplication is trivially by 0.
     let state: Vec<f64> = (0..ctrl.state_len())
@@ -24,11 +32,10 @@ fn bench_step<C: Controller>(c: &mut Criterion, name: &str, mut ctrl: C) {
     let mut u = [0.0; 3];
     let q = [0.3, 0.7, 0.1];
     let qd = [0.01, -0.02, 0.003];
-    let (rq, rqd, rqdd) = (
-        [0.2828, 0.7, 0.0],
-        [0.0444, -0.1571, 0.0339],
-        [-0.05, 0.02, 0.0],
-    );
+    // No reference component is exactly -1, 0 or 1: the basis copies a
+    // cached row for those (meant for sgn(qd)), which a run almost never
+    // hits for q_d, qd_d, qdd_d, so such inputs would time a cheaper step.
+    let (rq, rqd, rqdd) = REFERENCE;
     let mut stepped = state.clone();
     c.bench_function(&name.replace("_step_", "_sampled_step_"), |b| {
         b.iter(|| {
@@ -81,8 +88,11 @@ fn bench_components(c: &mut Criterion) {
     use rbf_net::{Basis, EModification, LearningLaw, LearningRate, network_output};
     let b1 = paper::basis(8).unwrap();
     let b2 = paper::basis(4).unwrap();
-    let x1 = [0.2828, 0.7, 0.0444, -0.1571, -0.05, 0.02, 1.0, -1.0];
-    let x2 = [0.0, 0.0339, 0.0, 1.0];
+    // The paper's input layout (q_d, qd_d, qdd_d, sgn(qd) of each network's
+    // joints) built from REFERENCE and sgn(qd) = (1, -1; 1).
+    let (rq, rqd, rqdd) = REFERENCE;
+    let x1 = [rq[0], rq[1], rqd[0], rqd[1], rqdd[0], rqdd[1], 1.0, -1.0];
+    let x2 = [rq[2], rqd[2], rqdd[2], 1.0];
     let mut y1 = vec![0.0; 88];
     let mut y2 = vec![0.0; 44];
     c.bench_function("component_basis_eval_88_44", |b| {
