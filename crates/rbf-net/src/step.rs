@@ -385,14 +385,10 @@ unsafe fn pass<L: Lanes, const M: usize, const DIAG: bool, const LEAK: bool, con
     }
 }
 
-/// One pass's operands: the form's parameters (`h` for a scalar rate, `d`
-/// for a diagonal one, `c` the leakage coefficient; see [`RateForm`]), `ts`,
-/// the `e_j`, `y`, the weights at `tp`, the rates or stepped weights at `op`,
-/// the outputs. The contract of [`pass`] holds for all `out.len()` columns.
+/// One pass's operands besides the rate form: `ts`, the `e_j`, `y`, the
+/// weights at `tp`, the rates or stepped weights at `op`, the outputs. The
+/// contract of [`pass`] holds for all `out.len()` columns.
 struct Job<'a> {
-    h: f64,
-    d: &'a [f64],
-    c: f64,
     ts: f64,
     e: &'a [f64],
     y: &'a [f64],
@@ -401,16 +397,26 @@ struct Job<'a> {
     out: &'a mut [f64],
 }
 
+/// The parameters of one [`RateForm`]: `h` for a scalar rate, `d` for a
+/// diagonal one, `c` the leakage coefficient (0 where the form has none).
+#[derive(Clone, Copy)]
+struct FormParams<'a> {
+    h: f64,
+    d: &'a [f64],
+    c: f64,
+}
+
 /// Every column of `job`, two at a time, for one form (`DIAG`, `LEAK`).
 ///
 /// # Safety
 /// As [`pass`], for the `out.len()` columns of `job`.
 #[inline(always)]
-unsafe fn columns<L: Lanes, const MODE: u8, const DIAG: bool, const LEAK: bool>(job: Job<'_>) {
+unsafe fn columns<L: Lanes, const MODE: u8, const DIAG: bool, const LEAK: bool>(
+    p: FormParams<'_>,
+    job: Job<'_>,
+) {
+    let FormParams { h, d, c } = p;
     let Job {
-        h,
-        d,
-        c,
         ts,
         e,
         y,
@@ -445,9 +451,12 @@ unsafe fn columns<L: Lanes, const MODE: u8, const DIAG: bool, const LEAK: bool>(
 /// The CPU must support AVX2 and FMA; otherwise as [`columns`].
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn columns_fma<const MODE: u8, const DIAG: bool, const LEAK: bool>(job: Job<'_>) {
+unsafe fn columns_fma<const MODE: u8, const DIAG: bool, const LEAK: bool>(
+    p: FormParams<'_>,
+    job: Job<'_>,
+) {
     // SAFETY: forwarded from the caller; the CPU has AVX2 and FMA.
-    unsafe { columns::<core::arch::x86_64::__m256d, MODE, DIAG, LEAK>(job) }
+    unsafe { columns::<core::arch::x86_64::__m256d, MODE, DIAG, LEAK>(p, job) }
 }
 
 /// [`columns`] compiled for the baseline target.
@@ -455,9 +464,12 @@ unsafe fn columns_fma<const MODE: u8, const DIAG: bool, const LEAK: bool>(job: J
 /// # Safety
 /// As [`columns`].
 #[inline(never)]
-unsafe fn columns_portable<const MODE: u8, const DIAG: bool, const LEAK: bool>(job: Job<'_>) {
+unsafe fn columns_portable<const MODE: u8, const DIAG: bool, const LEAK: bool>(
+    p: FormParams<'_>,
+    job: Job<'_>,
+) {
     // SAFETY: forwarded from the caller.
-    unsafe { columns::<[f64; 4], MODE, DIAG, LEAK>(job) }
+    unsafe { columns::<[f64; 4], MODE, DIAG, LEAK>(p, job) }
 }
 
 /// Whether this CPU runs the AVX2 + FMA compilation.
@@ -497,28 +509,40 @@ unsafe fn run<const MODE: u8>(which: Compiled, form: RateForm<'_>, job: Job<'_>)
     #[inline(always)]
     unsafe fn go<const MODE: u8, const DIAG: bool, const LEAK: bool>(
         which: Compiled,
+        p: FormParams<'_>,
         job: Job<'_>,
     ) {
         #[cfg(target_arch = "x86_64")]
         if which == Compiled::Best && has_fma() {
             // SAFETY: the CPU has AVX2 and FMA (just checked); the rest is
             // forwarded from the caller.
-            return unsafe { columns_fma::<MODE, DIAG, LEAK>(job) };
+            return unsafe { columns_fma::<MODE, DIAG, LEAK>(p, job) };
         }
         let _ = which;
         // SAFETY: forwarded from the caller.
-        unsafe { columns_portable::<MODE, DIAG, LEAK>(job) }
+        unsafe { columns_portable::<MODE, DIAG, LEAK>(p, job) }
     }
+    let none = FormParams {
+        h: 0.0,
+        d: &[],
+        c: 0.0,
+    };
     // SAFETY (every arm): forwarded from the caller.
     unsafe {
         if MODE == OUTPUT {
-            return go::<MODE, false, false>(which, job);
+            return go::<MODE, false, false>(which, none, job);
         }
         match form {
-            RateForm::ScalarLeak { h, c } => go::<MODE, false, true>(which, Job { h, c, ..job }),
-            RateForm::Scalar { h } => go::<MODE, false, false>(which, Job { h, ..job }),
-            RateForm::DiagLeak { d, c } => go::<MODE, true, true>(which, Job { d, c, ..job }),
-            RateForm::Diag { d } => go::<MODE, true, false>(which, Job { d, ..job }),
+            RateForm::ScalarLeak { h, c } => {
+                go::<MODE, false, true>(which, FormParams { h, c, ..none }, job)
+            }
+            RateForm::Scalar { h } => {
+                go::<MODE, false, false>(which, FormParams { h, ..none }, job)
+            }
+            RateForm::DiagLeak { d, c } => {
+                go::<MODE, true, true>(which, FormParams { d, c, ..none }, job)
+            }
+            RateForm::Diag { d } => go::<MODE, true, false>(which, FormParams { d, ..none }, job),
         }
     }
 }
@@ -538,9 +562,6 @@ pub(crate) fn output_dense(which: Compiled, w: &[f64], y: &[f64], out: &mut [f64
     let form = RateForm::Scalar { h: 0.0 };
     check(form, y.len(), out.len(), w.len(), out.len());
     let job = Job {
-        h: 0.0,
-        d: &[],
-        c: 0.0,
         ts: 0.0,
         e: &[],
         y,
@@ -569,9 +590,6 @@ pub(crate) fn rate_dense(
     check(form, n, m, w.len(), out_output.len());
     assert_eq!(o.len(), n * m);
     let job = Job {
-        h: 0.0,
-        d: &[],
-        c: 0.0,
         ts: 0.0,
         e: e_f,
         y,
@@ -599,9 +617,6 @@ pub(crate) fn step_dense(
     check(form, n, m, w.len(), out_output.len());
     let p = w.as_mut_ptr();
     let job = Job {
-        h: 0.0,
-        d: &[],
-        c: 0.0,
         ts,
         e: e_f,
         y,
