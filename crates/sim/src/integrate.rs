@@ -70,9 +70,10 @@ impl Rk4 {
 
 impl Rk4 {
     /// The step with the stages in local arrays of the state's exact size
-    /// `N` (same operations, same order as the general step, so the same
-    /// bits): with the rate function inlined they stay in registers instead
-    /// of making a round trip through memory at every stage.
+    /// `N`: with the rate function inlined the compiler keeps them in
+    /// registers instead of making a round trip through memory at every
+    /// stage. The operations are [`stages`](Self::stages), as for the
+    /// general step.
     #[inline(always)]
     fn step_fixed<const N: usize, S: OdeSystem + ?Sized>(
         sys: &mut S,
@@ -80,50 +81,51 @@ impl Rk4 {
         h: f64,
         x: &mut [f64; N],
     ) {
-        let half = 0.5 * h;
-        let mut k1 = [0.0; N];
-        let mut k2 = [0.0; N];
-        let mut k3 = [0.0; N];
-        let mut k4 = [0.0; N];
-        sys.rhs(t, x, &mut k1);
-        let tmp: [f64; N] = core::array::from_fn(|i| x[i] + half * k1[i]);
-        sys.rhs(t + half, &tmp, &mut k2);
-        let tmp: [f64; N] = core::array::from_fn(|i| x[i] + half * k2[i]);
-        sys.rhs(t + half, &tmp, &mut k3);
-        let tmp: [f64; N] = core::array::from_fn(|i| x[i] + h * k3[i]);
-        sys.rhs(t + h, &tmp, &mut k4);
-        let sixth = h / 6.0;
-        for i in 0..N {
-            x[i] += sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-        }
+        let [mut k1, mut k2, mut k3, mut k4, mut tmp] = [[0.0; N]; 5];
+        Self::stages(sys, t, h, x, [&mut k1, &mut k2, &mut k3, &mut k4], &mut tmp);
     }
 
     /// The step for any dimension, stages in the owned buffers.
     #[inline(always)]
     fn step_general<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, t: f64, h: f64, x: &mut [f64]) {
         let n = self.k1.len();
-        let x = &mut x[..n];
+        let k = [&mut self.k1[..], &mut self.k2, &mut self.k3, &mut self.k4];
+        Self::stages(sys, t, h, &mut x[..n], k, &mut self.tmp);
+    }
+
+    /// The classical step (type docs) with stage buffers `k` and `tmp`, each
+    /// of the state's length.
+    #[inline(always)]
+    fn stages<S: OdeSystem + ?Sized>(
+        sys: &mut S,
+        t: f64,
+        h: f64,
+        x: &mut [f64],
+        k: [&mut [f64]; 4],
+        tmp: &mut [f64],
+    ) {
+        let [k1, k2, k3, k4] = k;
         let half = 0.5 * h;
-        sys.rhs(t, x, &mut self.k1);
-        for ((tmp, &xi), &k) in self.tmp.iter_mut().zip(x.iter()).zip(&self.k1) {
+        sys.rhs(t, x, k1);
+        for ((tmp, &xi), &k) in tmp.iter_mut().zip(x.iter()).zip(k1.iter()) {
             *tmp = xi + half * k;
         }
-        sys.rhs(t + half, &self.tmp, &mut self.k2);
-        for ((tmp, &xi), &k) in self.tmp.iter_mut().zip(x.iter()).zip(&self.k2) {
+        sys.rhs(t + half, tmp, k2);
+        for ((tmp, &xi), &k) in tmp.iter_mut().zip(x.iter()).zip(k2.iter()) {
             *tmp = xi + half * k;
         }
-        sys.rhs(t + half, &self.tmp, &mut self.k3);
-        for ((tmp, &xi), &k) in self.tmp.iter_mut().zip(x.iter()).zip(&self.k3) {
+        sys.rhs(t + half, tmp, k3);
+        for ((tmp, &xi), &k) in tmp.iter_mut().zip(x.iter()).zip(k3.iter()) {
             *tmp = xi + h * k;
         }
-        sys.rhs(t + h, &self.tmp, &mut self.k4);
+        sys.rhs(t + h, tmp, k4);
         let sixth = h / 6.0;
         for ((((xi, &a), &b), &c), &d) in x
             .iter_mut()
-            .zip(&self.k1)
-            .zip(&self.k2)
-            .zip(&self.k3)
-            .zip(&self.k4)
+            .zip(k1.iter())
+            .zip(k2.iter())
+            .zip(k3.iter())
+            .zip(k4.iter())
         {
             *xi += sixth * (a + 2.0 * b + 2.0 * c + d);
         }
