@@ -35,6 +35,8 @@
 //! used by `sim`. Implementations may add items but must not change these
 //! signatures.
 #![deny(missing_docs)]
+// Elementary functions come from `libm`, never the C library (clippy.toml).
+#![deny(clippy::disallowed_methods)]
 
 mod controller;
 mod decentralized;

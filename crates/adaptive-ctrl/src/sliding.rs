@@ -34,7 +34,7 @@ impl SwitchFn {
         match *self {
             SwitchFn::Sign => sgn(s),
             SwitchFn::Sat { phi } => (s / phi).clamp(-1.0, 1.0),
-            SwitchFn::Tanh { phi } => (s / phi).tanh(),
+            SwitchFn::Tanh { phi } => libm::tanh(s / phi),
         }
     }
 

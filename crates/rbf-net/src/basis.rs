@@ -10,6 +10,9 @@
 //! y = exp( sum_i (x_i - c_i)^2 * (-(1 / (2 s^2))) )   (joint, summed in input order)
 //! ```
 //!
+//! with `exp` the `libm` crate's (not the C library's, whose last bits differ
+//! between platforms), so the bits are the same on every machine.
+//!
 //! [`SeparableGaussian`] may evaluate faster (see its docs); its result stays
 //! within `1e-13` relative of the direct formula.
 
@@ -66,7 +69,7 @@ fn neg_inv_two_s2(s: f64) -> f64 {
 #[inline(always)]
 fn gauss(x: f64, c: f64, neg_inv: f64) -> f64 {
     let d = x - c;
-    (d * d * neg_inv).exp()
+    libm::exp(d * d * neg_inv)
 }
 
 /// `n` points evenly spaced over `lo..=hi`, endpoints exact
@@ -140,7 +143,7 @@ const MAX_TAYLOR_DEGREE: u8 = 16;
 enum ExpKernel {
     /// Taylor polynomial of the given degree (1..=16), Horner scheme.
     Taylor(u8),
-    /// The standard library's `exp`.
+    /// `libm::exp`.
     Libm,
 }
 
@@ -194,7 +197,7 @@ impl ExpKernel {
         if !(0.0..=MAX_TAYLOR_ARG).contains(&r) {
             return ExpKernel::Libm;
         }
-        let growth = (2.0 * r).exp();
+        let growth = libm::exp(2.0 * r);
         let mut rk = r; // r^(N+1) for N = 0
         for n in 1..=MAX_TAYLOR_DEGREE {
             rk *= r;
@@ -210,7 +213,7 @@ impl ExpKernel {
     fn exp(self, t: f64) -> f64 {
         match self {
             ExpKernel::Taylor(d) => dispatch_degree!(d, exp_taylor, (t)),
-            ExpKernel::Libm => t.exp(),
+            ExpKernel::Libm => libm::exp(t),
         }
     }
 }
@@ -347,7 +350,7 @@ impl UniformGrid {
         let g: Vec<f64> = (0..=k_rec)
             .map(|k| {
                 let kd = k as f64 * dc;
-                (kd * kd * neg_a).exp()
+                libm::exp(kd * kd * neg_a)
             })
             .collect();
         Some(UniformGrid {
@@ -1102,7 +1105,7 @@ impl Basis for JointGaussian {
                 let d = xi - ci;
                 d2 += d * d;
             }
-            *o = (d2 * k).exp();
+            *o = libm::exp(d2 * k);
         }
     }
 }
@@ -1227,7 +1230,7 @@ mod tests {
         assert!((0..5).all(|i| b.is_fast(i)));
         for k in 0..200 {
             let x: Vec<f64> = (0..5)
-                .map(|i| 6.0 * ((k * 5 + i) as f64 * 0.618).sin())
+                .map(|i| 6.0 * libm::sin((k * 5 + i) as f64 * 0.618))
                 .collect();
             let x = if k % 10 == 0 {
                 vec![1.0, 0.0, -1.0, x[3], f64::NAN]

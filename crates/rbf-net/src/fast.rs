@@ -147,7 +147,7 @@ impl FastInput {
         let mut g = vec![0.0; n.div_ceil(4) * 4];
         for (j, gj) in g.iter_mut().take(n).enumerate() {
             let jh = j as f64 * h;
-            *gj = (jh * jh * neg_a).exp();
+            *gj = libm::exp(jh * jh * neg_a);
         }
         Some(FastInput {
             c0,

@@ -38,6 +38,8 @@
 //! `adaptive-ctrl` and `sim`. Implementations may add items but must not
 //! change these signatures.
 #![deny(missing_docs)]
+// Elementary functions come from `libm`, never the C library (clippy.toml).
+#![deny(clippy::disallowed_methods)]
 
 mod basis;
 mod error;

@@ -11,10 +11,11 @@
 use proptest::prelude::*;
 use rbf_net::{AnyBasis, Basis, JointGaussian, SeparableGaussian};
 
-/// The direct formula of the spec (module docs of `rbf_net::basis`).
+/// The direct formula of the spec (module docs of `rbf_net::basis`), with the
+/// `exp` the library uses: `libm::exp`, the same bits on every platform.
 fn direct(x: f64, c: f64, s: f64) -> f64 {
     let d = x - c;
-    (d * d * -(1.0 / (2.0 * s * s))).exp()
+    libm::exp(d * d * -(1.0 / (2.0 * s * s)))
 }
 
 /// `|fast - reference| <= 1e-13 * reference + 1e-300`.
@@ -222,9 +223,10 @@ proptest! {
         for ((c, &w), &v) in centres.iter().zip(&widths).zip(&y) {
             // The direct formula in the documented order: bitwise.
             let d2: f64 = c.iter().zip(&x).map(|(ci, xi)| (xi - ci) * (xi - ci)).sum();
-            let r = (d2 * -(1.0 / (2.0 * w * w))).exp();
+            let r = libm::exp(d2 * -(1.0 / (2.0 * w * w)));
             prop_assert_eq!(v.to_bits(), r.to_bits(), "{} vs {}", v, r);
-            // And the textbook form to rounding of the exponent (cond. number T).
+            // And the textbook form to rounding of the exponent (cond. number T),
+            // with std's `exp` (the C library's) as an independent check.
             let t = d2 / (2.0 * w * w);
             let textbook = (-t).exp();
             prop_assert!((v - textbook).abs() <= 4.0 * f64::EPSILON * (1.0 + t) * textbook + 1e-300);

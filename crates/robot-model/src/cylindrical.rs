@@ -198,7 +198,7 @@ impl CylindricalRobot {
     /// Forward kinematics on arrays: `[gamma cos psi, gamma sin psi, z]`.
     #[inline]
     pub fn forward_kinematics_array(&self, q: &[f64; 3]) -> [f64; 3] {
-        let (s, c) = q[1].sin_cos();
+        let (s, c) = libm::sincos(q[1]);
         [q[0] * c, q[0] * s, q[2]]
     }
 
@@ -381,7 +381,7 @@ impl Kinematics for CylindricalRobot {
     #[inline]
     fn jacobian(&self, q: &[f64], mut out: MatMut<'_, f64>) {
         debug_assert_eq!(q.len(), 3);
-        let (s, c) = q[1].sin_cos();
+        let (s, c) = libm::sincos(q[1]);
         let gamma = q[0];
         write3(
             &mut out,
@@ -441,7 +441,7 @@ impl Kinematics for CylindricalRobot {
         let gammadd = (xd * xd + yd * yd + x * xdd + y * ydd - gammad * gammad) / gamma;
         let psidd = (x * ydd - y * xdd) / gamma2 - 2.0 * psid * gammad / gamma;
         q_out[0] = gamma;
-        q_out[1] = y.atan2(x);
+        q_out[1] = libm::atan2(y, x);
         q_out[2] = p[2];
         qd_out[0] = gammad;
         qd_out[1] = psid;

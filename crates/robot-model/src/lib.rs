@@ -21,6 +21,8 @@
 //! skew-symmetric (paper Prop. II), and each robot documents eigenvalue
 //! bounds of `M(q)` ([`RobotDynamics::mass_bounds`], paper Prop. I).
 #![deny(missing_docs)]
+// Elementary functions come from `libm`, never the C library (clippy.toml).
+#![deny(clippy::disallowed_methods)]
 
 mod cylindrical;
 mod dynamics;

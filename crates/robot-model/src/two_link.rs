@@ -121,7 +121,7 @@ pub struct TwoLinkPlanar {
 fn sym2_eigen(a: f64, b: f64, d: f64) -> (f64, f64) {
     let mean = 0.5 * (a + d);
     let half_diff = 0.5 * (a - d);
-    let lambda_max = mean + half_diff.hypot(b);
+    let lambda_max = mean + libm::hypot(half_diff, b);
     let det = a * d - b * b;
     (det / lambda_max, lambda_max)
 }
@@ -242,7 +242,7 @@ impl RobotDynamics for TwoLinkPlanar {
     #[inline]
     fn mass_matrix(&self, q: &[f64], mut out: MatMut<'_, f64>) {
         debug_assert_eq!(q.len(), 2);
-        let c2 = q[1].cos();
+        let c2 = libm::cos(q[1]);
         let off = self.delta + self.beta * c2;
         out[(0, 0)] = self.alpha + 2.0 * self.beta * c2;
         out[(0, 1)] = off;
@@ -254,7 +254,7 @@ impl RobotDynamics for TwoLinkPlanar {
     fn coriolis_matrix(&self, q: &[f64], qd: &[f64], mut out: MatMut<'_, f64>) {
         debug_assert_eq!(q.len(), 2);
         debug_assert_eq!(qd.len(), 2);
-        let bs = self.beta * q[1].sin();
+        let bs = self.beta * libm::sin(q[1]);
         out[(0, 0)] = -bs * qd[1];
         out[(0, 1)] = -bs * (qd[0] + qd[1]);
         out[(1, 0)] = bs * qd[0];
@@ -267,7 +267,7 @@ impl RobotDynamics for TwoLinkPlanar {
         debug_assert_eq!(q.len(), 2);
         debug_assert_eq!(qd.len(), 2);
         debug_assert_eq!(out.len(), 2);
-        let bs = self.beta * q[1].sin();
+        let bs = self.beta * libm::sin(q[1]);
         out[0] = -bs * (2.0 * qd[0] * qd[1] + qd[1] * qd[1]);
         out[1] = bs * qd[0] * qd[0];
     }
@@ -276,14 +276,14 @@ impl RobotDynamics for TwoLinkPlanar {
     fn gravity(&self, q: &[f64], out: &mut [f64]) {
         debug_assert_eq!(q.len(), 2);
         debug_assert_eq!(out.len(), 2);
-        let c12 = (q[0] + q[1]).cos();
-        out[0] = self.g1 * q[0].cos() + self.g2 * c12;
+        let c12 = libm::cos(q[0] + q[1]);
+        out[0] = self.g1 * libm::cos(q[0]) + self.g2 * c12;
         out[1] = self.g2 * c12;
     }
 
     #[inline]
     fn kinetic_energy(&self, q: &[f64], qd: &[f64]) -> f64 {
-        let c2 = q[1].cos();
+        let c2 = libm::cos(q[1]);
         let m11 = self.alpha + 2.0 * self.beta * c2;
         let m12 = self.delta + self.beta * c2;
         0.5 * (m11 * qd[0] * qd[0] + 2.0 * m12 * qd[0] * qd[1] + self.delta * qd[1] * qd[1])
@@ -291,7 +291,7 @@ impl RobotDynamics for TwoLinkPlanar {
 
     #[inline]
     fn potential_energy(&self, q: &[f64]) -> f64 {
-        self.g1 * q[0].sin() + self.g2 * (q[0] + q[1]).sin()
+        self.g1 * libm::sin(q[0]) + self.g2 * libm::sin(q[0] + q[1])
     }
 
     /// `M` depends on `q` only through `c = cos q2`, affinely. Over
@@ -329,8 +329,8 @@ impl Kinematics for TwoLinkPlanar {
         debug_assert_eq!(q.len(), 2);
         debug_assert_eq!(p_out.len(), 2);
         let (l1, l2) = (self.params.l1, self.params.l2);
-        let (s1, c1) = q[0].sin_cos();
-        let (s12, c12) = (q[0] + q[1]).sin_cos();
+        let (s1, c1) = libm::sincos(q[0]);
+        let (s12, c12) = libm::sincos(q[0] + q[1]);
         p_out[0] = l1 * c1 + l2 * c12;
         p_out[1] = l1 * s1 + l2 * s12;
     }
@@ -340,8 +340,8 @@ impl Kinematics for TwoLinkPlanar {
     fn jacobian(&self, q: &[f64], mut out: MatMut<'_, f64>) {
         debug_assert_eq!(q.len(), 2);
         let (l1, l2) = (self.params.l1, self.params.l2);
-        let (s1, c1) = q[0].sin_cos();
-        let (s12, c12) = (q[0] + q[1]).sin_cos();
+        let (s1, c1) = libm::sincos(q[0]);
+        let (s12, c12) = libm::sincos(q[0] + q[1]);
         out[(0, 0)] = -l1 * s1 - l2 * s12;
         out[(0, 1)] = -l2 * s12;
         out[(1, 0)] = l1 * c1 + l2 * c12;
@@ -404,15 +404,15 @@ impl Kinematics for TwoLinkPlanar {
             Elbow::Down => s2_abs,
             Elbow::Up => -s2_abs,
         };
-        let q2 = s2.atan2(c2);
-        let mut q1 = y.atan2(x) - (l2 * s2).atan2(l1 + l2 * c2);
+        let q2 = libm::atan2(s2, c2);
+        let mut q1 = libm::atan2(y, x) - libm::atan2(l2 * s2, l1 + l2 * c2);
         if q1 > core::f64::consts::PI {
             q1 -= core::f64::consts::TAU;
         } else if q1 <= -core::f64::consts::PI {
             q1 += core::f64::consts::TAU;
         }
-        let (s1, c1) = q1.sin_cos();
-        let (s12, c12) = (q1 + q2).sin_cos();
+        let (s1, c1) = libm::sincos(q1);
+        let (s12, c12) = libm::sincos(q1 + q2);
         let j11 = -l1 * s1 - l2 * s12;
         let j12 = -l2 * s12;
         let j21 = l1 * c1 + l2 * c12;

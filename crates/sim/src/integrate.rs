@@ -273,7 +273,8 @@ mod tests {
         fn rhs(&mut self, t: f64, x: &[f64], dxdt: &mut [f64]) {
             let n = self.0;
             for i in 0..n {
-                dxdt[i] = (x[(i + 1) % n]).sin() * (1.0 + t) - 0.3 * x[i] * x[i] + 0.1 * i as f64;
+                dxdt[i] =
+                    libm::sin(x[(i + 1) % n]) * (1.0 + t) - 0.3 * x[i] * x[i] + 0.1 * i as f64;
             }
         }
     }

@@ -13,6 +13,8 @@
 //! modules (integrate, plant, trajectory, runner, metrics, rng, robot, error)
 //! and the I/O modules (scenario, registry, output, cli) are developed side by side.
 #![deny(missing_docs)]
+// Elementary functions come from `libm`, never the C library (clippy.toml).
+#![deny(clippy::disallowed_methods)]
 
 // Core (simulation).
 pub mod error;

@@ -95,7 +95,7 @@ impl Disturbance {
                 for (((o, &a), &f), &p) in
                     out.iter_mut().zip(amplitude).zip(frequency_hz).zip(phase)
                 {
-                    *o += a * (std::f64::consts::TAU * f * t + p).sin();
+                    *o += a * libm::sin(std::f64::consts::TAU * f * t + p);
                 }
             }
             Self::Constant { value } => {

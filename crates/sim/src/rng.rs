@@ -84,8 +84,8 @@ impl Rng {
         // u1 in (0, 1] so that ln(u1) is finite.
         let u1 = 1.0 - self.uniform();
         let u2 = self.uniform();
-        let r = (-2.0 * u1.ln()).sqrt();
-        let (s, c) = (std::f64::consts::TAU * u2).sin_cos();
+        let r = (-2.0 * libm::log(u1)).sqrt();
+        let (s, c) = libm::sincos(std::f64::consts::TAU * u2);
         self.spare_normal = Some(r * s);
         r * c
     }

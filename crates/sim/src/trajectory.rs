@@ -67,7 +67,7 @@ impl SinusoidTerm {
     /// which the paper writes it.
     #[inline]
     pub fn eval(&self, t: f64) -> (f64, f64, f64) {
-        let (s, c) = (TAU * t / self.period + self.phase).sin_cos();
+        let (s, c) = libm::sincos(TAU * t / self.period + self.phase);
         self.eval_with(s, c)
     }
 
@@ -181,7 +181,7 @@ impl SinCosCache {
     fn get(&mut self, t: f64, term: &SinusoidTerm) -> (f64, f64) {
         // NaN never compares equal, so the first call always computes.
         if term.period != self.period || term.phase != self.phase {
-            let (s, c) = (TAU * t / term.period + term.phase).sin_cos();
+            let (s, c) = libm::sincos(TAU * t / term.period + term.phase);
             *self = Self {
                 period: term.period,
                 phase: term.phase,
@@ -483,7 +483,7 @@ pub fn min_task_radius(axes: &[SumOfSinusoids], t_end: f64, n: usize) -> f64 {
     (0..=n)
         .map(|k| {
             let t = t_end * k as f64 / n as f64;
-            axes[0].eval(t).0.hypot(axes[1].eval(t).0)
+            libm::hypot(axes[0].eval(t).0, axes[1].eval(t).0)
         })
         .fold(f64::INFINITY, f64::min)
 }

@@ -4,6 +4,9 @@
 //! `sim::output`). Exit codes: 0 success, 1 run failure or divergence,
 //! 2 bad usage or invalid scenario.
 
+// Elementary functions come from `libm`, never the C library (clippy.toml).
+#![deny(clippy::disallowed_methods)]
+
 use std::path::PathBuf;
 use std::process::ExitCode;
 

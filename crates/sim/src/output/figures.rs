@@ -127,7 +127,7 @@ fn tick_on(v: f64, lo: f64, hi: f64) -> String {
         }
     };
     if !(1e-3..1e5).contains(&mag) {
-        let d = ((mag / step).log10().ceil() as i64).clamp(1, 8) as usize;
+        let d = (libm::log10(mag / step).ceil() as i64).clamp(1, 8) as usize;
         let s = format!("{v:.d$e}");
         // Trim zeros of the mantissa only.
         match s.split_once('e') {
@@ -137,7 +137,7 @@ fn tick_on(v: f64, lo: f64, hi: f64) -> String {
             _ => s,
         }
     } else {
-        let d = ((-step.log10()).ceil() as i64 + 1).clamp(0, 10) as usize;
+        let d = ((-libm::log10(step)).ceil() as i64 + 1).clamp(0, 10) as usize;
         trim(format!("{v:.d$}"))
     }
 }

@@ -373,7 +373,7 @@ fn check_reference(
             });
         }
         if let Some((min_radius, max_radius)) = radii {
-            let radius = p[0].hypot(p[1]);
+            let radius = libm::hypot(p[0], p[1]);
             if !(radius >= min_radius && radius <= max_radius) {
                 return Err(ScenarioError::PathOutsideWorkspace {
                     field: "trajectory".into(),
