@@ -43,12 +43,41 @@ pub fn window_start_k(n_samples: u64, ts: f64, window_s: f64) -> u64 {
     }
 }
 
+/// The accumulators of one joint.
+#[derive(Debug, Clone, Copy, Default)]
+struct JointAcc {
+    /// `sum e^2`, whole run and window.
+    sq: f64,
+    sq_w: f64,
+    /// `max |e|`, whole run and window.
+    max: f64,
+    max_w: f64,
+    /// `sum u^2` and `max |u|`.
+    u_sq: f64,
+    u_max: f64,
+    /// `sum |u_k - u_{k-1}|`, whole run and window.
+    chat: f64,
+    chat_w: f64,
+    /// `u_{k-1}`.
+    u_prev: f64,
+}
+
+/// The accumulators of one task axis.
+#[derive(Debug, Clone, Copy, Default)]
+struct AxisAcc {
+    /// `sum e^2`, whole run and window.
+    sq: f64,
+    sq_w: f64,
+    /// `max |e|`, whole run and window.
+    max: f64,
+    max_w: f64,
+}
+
 /// Accumulates [`Metrics`] from every sample; a [`Recorder`]. Never allocates
-/// after construction.
+/// after construction. The accumulators of a joint (or an axis) sit
+/// together, so one sample walks each array once, without index checks.
 #[derive(Debug, Clone)]
 pub struct MetricsRecorder {
-    dof: usize,
-    task_dim: usize,
     n_samples: u64,
     window_start_k: u64,
     ts: f64,
@@ -56,19 +85,8 @@ pub struct MetricsRecorder {
     count_w: u64,
     diffs: u64,
     diffs_w: u64,
-    joint_sq: Vec<f64>,
-    joint_sq_w: Vec<f64>,
-    joint_max: Vec<f64>,
-    joint_max_w: Vec<f64>,
-    task_sq: Vec<f64>,
-    task_sq_w: Vec<f64>,
-    task_max: Vec<f64>,
-    task_max_w: Vec<f64>,
-    u_max: Vec<f64>,
-    u_sq: Vec<f64>,
-    chat: Vec<f64>,
-    chat_w: Vec<f64>,
-    u_prev: Vec<f64>,
+    joints: Vec<JointAcc>,
+    axes: Vec<AxisAcc>,
 }
 
 impl MetricsRecorder {
@@ -76,10 +94,7 @@ impl MetricsRecorder {
     /// robot with `dof` joints and a `task_dim`-dimensional task space; the
     /// window is `k >= window_start_k` (see [`window_start_k`]).
     pub fn new(dof: usize, task_dim: usize, n_samples: u64, window_start_k: u64, ts: f64) -> Self {
-        let z = |n: usize| vec![0.0; n];
         Self {
-            dof,
-            task_dim,
             n_samples,
             window_start_k,
             ts,
@@ -87,19 +102,8 @@ impl MetricsRecorder {
             count_w: 0,
             diffs: 0,
             diffs_w: 0,
-            joint_sq: z(dof),
-            joint_sq_w: z(dof),
-            joint_max: z(dof),
-            joint_max_w: z(dof),
-            task_sq: z(task_dim),
-            task_sq_w: z(task_dim),
-            task_max: z(task_dim),
-            task_max_w: z(task_dim),
-            u_max: z(dof),
-            u_sq: z(dof),
-            chat: z(dof),
-            chat_w: z(dof),
-            u_prev: z(dof),
+            joints: vec![JointAcc::default(); dof],
+            axes: vec![AxisAcc::default(); task_dim],
         }
     }
 
@@ -128,16 +132,10 @@ impl MetricsRecorder {
 
     /// The metrics, with the final adaptive summaries and state from `outcome`.
     pub fn finish(self, outcome: &RunOutcome) -> Metrics {
-        let rms = |sq: &[f64], n: u64| -> Vec<f64> {
-            sq.iter()
-                .map(|&s| if n > 0 { (s / n as f64).sqrt() } else { 0.0 })
-                .collect()
-        };
-        let mean = |s: &[f64], n: u64| -> Vec<f64> {
-            s.iter()
-                .map(|&x| if n > 0 { x / n as f64 } else { 0.0 })
-                .collect()
-        };
+        let rms = |s: f64, n: u64| if n > 0 { (s / n as f64).sqrt() } else { 0.0 };
+        let mean = |s: f64, n: u64| if n > 0 { s / n as f64 } else { 0.0 };
+        let joint = |f: &dyn Fn(&JointAcc) -> f64| self.joints.iter().map(f).collect();
+        let axis = |f: &dyn Fn(&AxisAcc) -> f64| self.axes.iter().map(f).collect();
         let (completed, diverged_reason) = match &outcome.status {
             RunStatus::Completed => (true, None),
             RunStatus::Diverged { reason, .. } => (false, Some(reason.clone())),
@@ -151,22 +149,70 @@ impl MetricsRecorder {
             t_end: outcome.t_end,
             window_start_k: self.window_start_k,
             window_samples: self.count_w,
-            joint_rms: rms(&self.joint_sq, self.count),
-            joint_max_abs: self.joint_max,
-            joint_rms_window: rms(&self.joint_sq_w, self.count_w),
-            joint_max_abs_window: self.joint_max_w,
-            task_rms: rms(&self.task_sq, self.count),
-            task_max_abs: self.task_max,
-            task_rms_window: rms(&self.task_sq_w, self.count_w),
-            task_max_abs_window: self.task_max_w,
-            max_abs_u: self.u_max,
-            effort: self.u_sq.iter().map(|&s| s * self.ts).collect(),
-            chattering: mean(&self.chat, self.diffs),
-            chattering_window: mean(&self.chat_w, self.diffs_w),
+            joint_rms: joint(&|a| rms(a.sq, self.count)),
+            joint_max_abs: joint(&|a| a.max),
+            joint_rms_window: joint(&|a| rms(a.sq_w, self.count_w)),
+            joint_max_abs_window: joint(&|a| a.max_w),
+            task_rms: axis(&|a| rms(a.sq, self.count)),
+            task_max_abs: axis(&|a| a.max),
+            task_rms_window: axis(&|a| rms(a.sq_w, self.count_w)),
+            task_max_abs_window: axis(&|a| a.max_w),
+            max_abs_u: joint(&|a| a.u_max),
+            effort: joint(&|a| a.u_sq * self.ts),
+            chattering: joint(&|a| mean(a.chat, self.diffs)),
+            chattering_window: joint(&|a| mean(a.chat_w, self.diffs_w)),
             eps_hat_final: outcome.summaries.iter().map(|s| s.eps_hat).collect(),
             weight_norm_final: outcome.summaries.iter().map(|s| s.weight_norm).collect(),
             q_final: outcome.q.clone(),
             qd_final: outcome.qd.clone(),
+        }
+    }
+
+    /// One sample's accumulation, `IN_W`: the sample lies in the window,
+    /// `DIFF`: it has a predecessor (`k >= 1`, chattering).
+    #[inline(always)]
+    fn accumulate<const IN_W: bool, const DIFF: bool>(&mut self, s: &SampleRecord<'_>) {
+        for (((a, &q), &q_d), &u) in self.joints.iter_mut().zip(s.q).zip(s.q_d).zip(s.u) {
+            let e = q - q_d;
+            let e2 = e * e;
+            let ea = e.abs();
+            a.sq += e2;
+            a.max = a.max.max(ea);
+            a.u_sq += u * u;
+            a.u_max = a.u_max.max(u.abs());
+            if IN_W {
+                a.sq_w += e2;
+                a.max_w = a.max_w.max(ea);
+            }
+            if DIFF {
+                let du = (u - a.u_prev).abs();
+                a.chat += du;
+                if IN_W {
+                    a.chat_w += du;
+                }
+            }
+            a.u_prev = u;
+        }
+        for ((a, &p), &p_d) in self.axes.iter_mut().zip(s.p).zip(s.p_d) {
+            let e = p - p_d;
+            let e2 = e * e;
+            let ea = e.abs();
+            a.sq += e2;
+            a.max = a.max.max(ea);
+            if IN_W {
+                a.sq_w += e2;
+                a.max_w = a.max_w.max(ea);
+            }
+        }
+        if DIFF {
+            self.diffs += 1;
+            if IN_W {
+                self.diffs_w += 1;
+            }
+        }
+        self.count += 1;
+        if IN_W {
+            self.count_w += 1;
         }
     }
 }
@@ -179,50 +225,14 @@ impl Recorder for MetricsRecorder {
 
     #[inline]
     fn record(&mut self, s: &SampleRecord<'_>) -> Result<(), SimError> {
-        let in_w = s.k >= self.window_start_k;
-        let n = self.dof;
-        for i in 0..n {
-            let e = s.q[i] - s.q_d[i];
-            let e2 = e * e;
-            let ea = e.abs();
-            self.joint_sq[i] += e2;
-            self.joint_max[i] = self.joint_max[i].max(ea);
-            let u = s.u[i];
-            self.u_sq[i] += u * u;
-            self.u_max[i] = self.u_max[i].max(u.abs());
-            if in_w {
-                self.joint_sq_w[i] += e2;
-                self.joint_max_w[i] = self.joint_max_w[i].max(ea);
-            }
-        }
-        for i in 0..self.task_dim {
-            let e = s.p[i] - s.p_d[i];
-            let e2 = e * e;
-            let ea = e.abs();
-            self.task_sq[i] += e2;
-            self.task_max[i] = self.task_max[i].max(ea);
-            if in_w {
-                self.task_sq_w[i] += e2;
-                self.task_max_w[i] = self.task_max_w[i].max(ea);
-            }
-        }
-        if self.count > 0 {
-            for i in 0..n {
-                let du = (s.u[i] - self.u_prev[i]).abs();
-                self.chat[i] += du;
-                if in_w {
-                    self.chat_w[i] += du;
-                }
-            }
-            self.diffs += 1;
-            if in_w {
-                self.diffs_w += 1;
-            }
-        }
-        self.u_prev[..n].copy_from_slice(&s.u[..n]);
-        self.count += 1;
-        if in_w {
-            self.count_w += 1;
+        debug_assert!(s.q.len() == self.joints.len() && s.q_d.len() == self.joints.len());
+        debug_assert!(s.u.len() == self.joints.len());
+        debug_assert!(s.p.len() == self.axes.len() && s.p_d.len() == self.axes.len());
+        match (s.k >= self.window_start_k, self.count > 0) {
+            (false, true) => self.accumulate::<false, true>(s),
+            (true, true) => self.accumulate::<true, true>(s),
+            (false, false) => self.accumulate::<false, false>(s),
+            (true, false) => self.accumulate::<true, false>(s),
         }
         Ok(())
     }
