@@ -615,7 +615,8 @@ pub struct SeparableGaussian {
     /// Fast-path lane parameters, one per four consecutive inputs.
     groups: Vec<Group>,
     /// The CPU has AVX2 and FMA (detected at construction): the fast path
-    /// then runs in vector lanes (same bits as the portable code).
+    /// then runs in vector lanes (same bits as the portable code), unless
+    /// [`crate::set_vector_kernels`] forbids them.
     avx2: bool,
     /// `ceil(n/4)` if every input has the same (at most 8), else 0: the
     /// vector lanes then run a copy with the row length fixed.
@@ -687,11 +688,7 @@ impl SeparableGaussian {
                 Group::new(&f)
             })
             .collect();
-        #[cfg(target_arch = "x86_64")]
-        let avx2 = std::arch::is_x86_feature_detected!("avx2")
-            && std::arch::is_x86_feature_detected!("fma");
-        #[cfg(not(target_arch = "x86_64"))]
-        let avx2 = false;
+        let avx2 = crate::kernels::cpu_has_avx2_fma();
         let nv0 = inputs[0].stride / 4;
         let common_nv = if nv0 <= 8 && inputs.iter().all(|b| b.stride / 4 == nv0) {
             nv0
@@ -907,7 +904,7 @@ impl Basis for SeparableGaussian {
         debug_assert_eq!(x.len(), self.inputs.len());
         debug_assert_eq!(out.len(), self.n_basis);
         #[cfg(target_arch = "x86_64")]
-        if self.avx2 {
+        if self.avx2 && crate::kernels::vector_allowed() {
             // SAFETY: `self.avx2` says the CPU has AVX2 and FMA.
             return unsafe { self.eval_avx2(x, out) };
         }

@@ -27,7 +27,8 @@
 //! output + rate, output + Euler step) run on AVX2 + FMA lanes, two output
 //! columns at a time. Every variant performs the same
 //! IEEE operations as its portable twin (fused multiply-adds through
-//! `f64::mul_add`), so results are bit-identical across CPUs (tested). The
+//! `f64::mul_add`), so results are bit-identical across CPUs (tested;
+//! [`set_vector_kernels`] turns the vector kernels off, to compare). The
 //! `unsafe` code is confined to these SIMD kernels and their entry points.
 //! Evaluation, network output and weight rates never allocate.
 //!
@@ -44,12 +45,14 @@
 mod basis;
 mod error;
 mod fast;
+mod kernels;
 mod law;
 mod net;
 mod step;
 
 pub use basis::{AnyBasis, Basis, JointGaussian, SeparableGaussian};
 pub use error::RbfError;
+pub use kernels::{set_vector_kernels, vector_kernels};
 pub use law::{
     AnyLaw, DeadZone, EModification, Gradient, LearningLaw, LearningRate, Projection,
     SigmaModification,

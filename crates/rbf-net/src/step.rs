@@ -472,17 +472,11 @@ unsafe fn columns_portable<const MODE: u8, const DIAG: bool, const LEAK: bool>(
     unsafe { columns::<[f64; 4], MODE, DIAG, LEAK>(p, job) }
 }
 
-/// Whether this CPU runs the AVX2 + FMA compilation.
+/// Whether the AVX2 + FMA compilation runs: the CPU has it and
+/// [`crate::set_vector_kernels`] allows it.
 #[inline]
 fn has_fma() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
+    crate::kernels::vector_allowed() && crate::kernels::cpu_has_avx2_fma()
 }
 
 /// Which compilation of the passes runs. Both give the same bits.

@@ -2,7 +2,8 @@
 //! fails, 2 on bad usage or an invalid scenario; `list` names every
 //! built-in; `show` prints TOML that `run` accepts back; `--set` edits the
 //! scenario; bare `sim` runs the paper scenario and reproduces its reference
-//! values (PAPER_SCENARIO.md).
+//! values (PAPER_SCENARIO.md); `--portable` (no AVX2 + FMA kernels) writes
+//! the same bytes.
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -295,4 +296,44 @@ fn bare_sim_runs_the_paper() {
         1 + 6000 + 1,
         "rows k = 0, 100, ..., 599900 and 599999"
     );
+}
+
+/// `--portable` runs the portable kernels instead of AVX2 + FMA: every
+/// output file of the run is the same, byte for byte (the summary's wall
+/// time aside), on scenarios that reach the separable basis, both weight
+/// passes, noise, the boundary layer and projection, the continuous loop,
+/// the joint basis and the two-link arm. On a CPU without AVX2 + FMA both
+/// runs are portable and the test checks only determinism.
+#[test]
+fn portable_kernels_write_the_same_bytes() {
+    let d = work_dir("portable");
+    for (name, duration) in [
+        ("paper", "10"),
+        ("paper-noise", "2"),
+        ("paper-robust", "2"),
+        ("paper-continuous", "0.5"),
+        ("paper-joint-basis", "0.2"),
+        ("two-link-demo", "2"),
+    ] {
+        let mut outs = Vec::new();
+        for portable in [false, true] {
+            let out = d.join(format!("{name}-{portable}"));
+            let out_s = out.to_str().unwrap();
+            let mut args = vec!["run", name, "--duration", duration, "--no-figures", "-q"];
+            args.extend(["--out", out_s]);
+            if portable {
+                args.push("--portable");
+            }
+            let o = sim(&d, &args);
+            assert_eq!(code(&o), 0, "{name} {args:?}: {}", stderr(&o));
+            let mut j = summary(&out);
+            assert_eq!(j["status"], "completed", "{name}");
+            j.as_object_mut().unwrap().remove("wall_time_s");
+            let csv = fs::read(out.join("timeseries.csv")).unwrap();
+            outs.push((j, csv));
+        }
+        assert!(outs[0].1.len() > 1000, "{name}: a real time series");
+        assert_eq!(outs[0].0, outs[1].0, "{name}: summary.json differs");
+        assert!(outs[0].1 == outs[1].1, "{name}: timeseries.csv differs");
+    }
 }

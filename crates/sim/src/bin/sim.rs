@@ -66,6 +66,10 @@ struct RunArgs {
     /// Print only where the outputs went.
     #[arg(long, short)]
     quiet: bool,
+    /// Run the portable kernels instead of AVX2 + FMA: the same bits, more
+    /// slowly (for checking that a run does not depend on the CPU).
+    #[arg(long)]
+    portable: bool,
 }
 
 #[derive(Args, Debug)]
@@ -112,6 +116,9 @@ fn load(name: &str, edits: &Edits) -> Result<Scenario, Failure> {
 
 fn run(args: &RunArgs) -> Result<(), Failure> {
     let scenario = load(&args.scenario, &args.edits)?;
+    if args.portable {
+        rbf_net::set_vector_kernels(false);
+    }
     let opts = RunOptions {
         out_dir: args.out.clone(),
         figures: !args.no_figures,
@@ -164,6 +171,7 @@ fn main() -> ExitCode {
             out: None,
             no_figures: false,
             quiet: false,
+            portable: false,
         }),
         Some(Command::Run(args)) => run(args),
         Some(Command::List) => list(),
