@@ -43,3 +43,19 @@ pub(crate) fn cpu_has_avx2_fma() -> bool {
         false
     }
 }
+
+#[cfg(test)]
+mod tests {
+    // Law: the switch forbids the vector kernels and allows them back; with
+    // them allowed, they run exactly where the CPU has AVX2 and FMA.
+    // (Flipping it while other tests run is harmless: both give the same bits.)
+    use super::*;
+
+    #[test]
+    fn switch_turns_the_vector_kernels_off_and_back_on() {
+        set_vector_kernels(false);
+        assert!(!vector_kernels());
+        set_vector_kernels(true);
+        assert_eq!(vector_kernels(), cpu_has_avx2_fma());
+    }
+}
