@@ -223,11 +223,27 @@ impl Recorder for MetricsRecorder {
         false
     }
 
+    /// Errors: [`SimError::DimensionMismatch`] if a slice of the record does
+    /// not have the recorder's `dof` (`q`, `q_d`, `u`) or `task_dim` (`p`,
+    /// `p_d`) entries; nothing is accumulated then.
     #[inline]
     fn record(&mut self, s: &SampleRecord<'_>) -> Result<(), SimError> {
-        debug_assert!(s.q.len() == self.joints.len() && s.q_d.len() == self.joints.len());
-        debug_assert!(s.u.len() == self.joints.len());
-        debug_assert!(s.p.len() == self.axes.len() && s.p_d.len() == self.axes.len());
+        let (dof, td) = (self.joints.len(), self.axes.len());
+        for (field, expected, got) in [
+            ("q", dof, s.q.len()),
+            ("q_d", dof, s.q_d.len()),
+            ("u", dof, s.u.len()),
+            ("p", td, s.p.len()),
+            ("p_d", td, s.p_d.len()),
+        ] {
+            if got != expected {
+                return Err(SimError::DimensionMismatch {
+                    field,
+                    expected,
+                    got,
+                });
+            }
+        }
         match (s.k >= self.window_start_k, self.count > 0) {
             (false, true) => self.accumulate::<false, true>(s),
             (true, true) => self.accumulate::<true, true>(s),

@@ -4,7 +4,8 @@
 //! max |u|; effort Ts sum u^2; chattering mean_{k=1..N-1} |u_k - u_{k-1}|
 //! (divisor N - 1) and its window variant over k in the window (the first
 //! difference reaching back before the window); final eps_hat, |Theta|_F and
-//! q come from the run outcome. Expected values are worked out by hand below.
+//! q come from the run outcome; a record of the wrong dimensions is a typed
+//! error. Expected values are worked out by hand below.
 
 use adaptive_ctrl::AdaptiveSummary;
 use proptest::prelude::*;
@@ -161,4 +162,59 @@ proptest! {
         prop_assert!((m.effort[0] - n as f64 * 0.01 * v * v).abs() <= 1e-12 * (1.0 + v * v * n as f64));
         prop_assert_eq!(m.window_samples, n - ws);
     }
+}
+
+/// A record whose slices do not match the recorder's dof or task dimension
+/// is refused with a typed error naming the slice, and counts for nothing.
+#[test]
+fn mismatched_record_is_a_typed_error() {
+    let mut rec = MetricsRecorder::new(2, 2, 10, 7, 0.5);
+    let (two, three) = ([0.5, 0.25], [0.5, 0.25, 1.0]);
+    let good = SampleRecord {
+        k: 0,
+        n_samples: 10,
+        t: 0.0,
+        q: &two,
+        qd: &two,
+        q_d: &two,
+        qd_d: &two,
+        p: &two,
+        p_d: &two,
+        u: &two,
+        summaries: &[],
+    };
+    for (field, bad) in [
+        ("q", SampleRecord { q: &three, ..good }),
+        (
+            "q_d",
+            SampleRecord {
+                q_d: &three,
+                ..good
+            },
+        ),
+        (
+            "u",
+            SampleRecord {
+                u: &two[..1],
+                ..good
+            },
+        ),
+        ("p", SampleRecord { p: &three, ..good }),
+        ("p_d", SampleRecord { p_d: &[], ..good }),
+    ] {
+        match rec.record(&bad) {
+            Err(sim::SimError::DimensionMismatch {
+                field: f,
+                expected: 2,
+                ..
+            }) => {
+                assert_eq!(f, field)
+            }
+            other => panic!("{field}: {other:?}"),
+        }
+    }
+    rec.record(&good).unwrap();
+    let m = rec.finish(&outcome());
+    assert_eq!(m.samples, 1, "only the good record counted");
+    assert_eq!(m.joint_max_abs, vec![0.0, 0.0]);
 }
