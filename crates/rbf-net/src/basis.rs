@@ -614,10 +614,6 @@ pub struct SeparableGaussian {
     inputs: Vec<InputBlock>,
     /// Fast-path lane parameters, one per four consecutive inputs.
     groups: Vec<Group>,
-    /// The CPU has AVX2 and FMA (detected at construction): the fast path
-    /// then runs in vector lanes (same bits as the portable code), unless
-    /// [`crate::set_vector_kernels`] forbids them.
-    avx2: bool,
     /// `ceil(n/4)` if every input has the same (at most 8), else 0: the
     /// vector lanes then run a copy with the row length fixed.
     common_nv: usize,
@@ -688,7 +684,6 @@ impl SeparableGaussian {
                 Group::new(&f)
             })
             .collect();
-        let avx2 = crate::kernels::cpu_has_avx2_fma();
         let nv0 = inputs[0].stride / 4;
         let common_nv = if nv0 <= 8 && inputs.iter().all(|b| b.stride / 4 == nv0) {
             nv0
@@ -701,7 +696,6 @@ impl SeparableGaussian {
             widths,
             inputs,
             groups,
-            avx2,
             common_nv,
             lanes,
             n_basis: offset,
@@ -903,9 +897,11 @@ impl Basis for SeparableGaussian {
     fn eval(&self, x: &[f64], out: &mut [f64]) {
         debug_assert_eq!(x.len(), self.inputs.len());
         debug_assert_eq!(out.len(), self.n_basis);
+        // Where the CPU has AVX2 and FMA (and `set_vector_kernels` allows
+        // them) the fast path runs in vector lanes, with the same bits.
         #[cfg(target_arch = "x86_64")]
-        if self.avx2 && crate::kernels::vector_allowed() {
-            // SAFETY: `self.avx2` says the CPU has AVX2 and FMA.
+        if crate::kernels::use_vector() {
+            // SAFETY: `use_vector` is true only if the CPU has AVX2 and FMA.
             return unsafe { self.eval_avx2(x, out) };
         }
         self.eval_portable(x, out);

@@ -6,34 +6,69 @@
 //! by one in this crate; this switch lets a whole simulation be run both
 //! ways and compared (`sim run --portable`, and `sim`'s tests), and lets the
 //! portable speed be measured. It changes speed, never a result.
+//!
+//! The choice (allowed, and supported by the CPU) is one atomic byte, so a
+//! kernel's entry point pays one relaxed load and a compare for it.
 
-use core::sync::atomic::{AtomicBool, Ordering};
+use core::sync::atomic::{AtomicU8, Ordering};
 
-/// Whether the vector kernels may run (where the CPU has them).
-static VECTOR_ALLOWED: AtomicBool = AtomicBool::new(true);
+/// Not decided yet: the first kernel call decides (vector if the CPU can).
+const UNDECIDED: u8 = 0;
+/// The AVX2 + FMA kernels run. Stored only after checking the CPU, which
+/// the `unsafe` calls of the vector kernels rely on.
+const VECTOR: u8 = 1;
+/// The portable kernels run.
+const PORTABLE: u8 = 2;
+
+static CHOICE: AtomicU8 = AtomicU8::new(UNDECIDED);
 
 /// Allow (the default) or forbid the AVX2 + FMA kernels, for the whole
 /// process, from the next basis evaluation or weight pass on.
 pub fn set_vector_kernels(allowed: bool) {
-    VECTOR_ALLOWED.store(allowed, Ordering::Relaxed);
+    CHOICE.store(decide(allowed), Ordering::Relaxed);
 }
 
-/// Whether the AVX2 + FMA kernels run: allowed by
-/// [`set_vector_kernels`] and supported by this CPU.
+/// Whether the AVX2 + FMA kernels run: allowed by [`set_vector_kernels`]
+/// (the default) and supported by this CPU.
 pub fn vector_kernels() -> bool {
-    vector_allowed() && cpu_has_avx2_fma()
+    use_vector()
 }
 
-/// The switch alone (one relaxed load; the kernels' entry points read it
-/// per call, next to their cached CPU check).
+/// [`vector_kernels`], for the kernels' entry points. `true` only if this
+/// CPU has AVX2 and FMA.
 #[inline]
-pub(crate) fn vector_allowed() -> bool {
-    VECTOR_ALLOWED.load(Ordering::Relaxed)
+pub(crate) fn use_vector() -> bool {
+    match CHOICE.load(Ordering::Relaxed) {
+        VECTOR => true,
+        PORTABLE => false,
+        _ => first_use(),
+    }
+}
+
+/// The default choice, made once (a concurrent [`set_vector_kernels`] wins).
+#[cold]
+#[inline(never)]
+fn first_use() -> bool {
+    let _ = CHOICE.compare_exchange(
+        UNDECIDED,
+        decide(true),
+        Ordering::Relaxed,
+        Ordering::Relaxed,
+    );
+    CHOICE.load(Ordering::Relaxed) == VECTOR
+}
+
+/// The choice for `allowed` on this CPU.
+fn decide(allowed: bool) -> u8 {
+    if allowed && cpu_has_avx2_fma() {
+        VECTOR
+    } else {
+        PORTABLE
+    }
 }
 
 /// Whether this CPU has AVX2 and FMA (std caches the detection).
-#[inline]
-pub(crate) fn cpu_has_avx2_fma() -> bool {
+fn cpu_has_avx2_fma() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
         std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")

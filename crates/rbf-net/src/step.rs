@@ -476,7 +476,7 @@ unsafe fn columns_portable<const MODE: u8, const DIAG: bool, const LEAK: bool>(
 /// [`crate::set_vector_kernels`] allows it.
 #[inline]
 fn has_fma() -> bool {
-    crate::kernels::vector_allowed() && crate::kernels::cpu_has_avx2_fma()
+    crate::kernels::use_vector()
 }
 
 /// Which compilation of the passes runs. Both give the same bits.
