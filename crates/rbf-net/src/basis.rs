@@ -900,8 +900,8 @@ impl Basis for SeparableGaussian {
         // Where the CPU has AVX2 and FMA (and `set_vector_kernels` allows
         // them) the fast path runs in vector lanes, with the same bits.
         #[cfg(target_arch = "x86_64")]
-        if crate::kernels::use_vector() {
-            // SAFETY: `use_vector` is true only if the CPU has AVX2 and FMA.
+        if crate::kernels::vector_kernels() {
+            // SAFETY: `vector_kernels` is true only if the CPU has AVX2 and FMA.
             return unsafe { self.eval_avx2(x, out) };
         }
         self.eval_portable(x, out);

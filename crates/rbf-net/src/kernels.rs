@@ -29,15 +29,11 @@ pub fn set_vector_kernels(allowed: bool) {
 }
 
 /// Whether the AVX2 + FMA kernels run: allowed by [`set_vector_kernels`]
-/// (the default) and supported by this CPU.
-pub fn vector_kernels() -> bool {
-    use_vector()
-}
-
-/// [`vector_kernels`], for the kernels' entry points. `true` only if this
-/// CPU has AVX2 and FMA.
+/// (the default) and supported by this CPU. The kernels' entry points call
+/// it; `true` only if this CPU has AVX2 and FMA, which their `unsafe` calls
+/// rely on.
 #[inline]
-pub(crate) fn use_vector() -> bool {
+pub fn vector_kernels() -> bool {
     match CHOICE.load(Ordering::Relaxed) {
         VECTOR => true,
         PORTABLE => false,

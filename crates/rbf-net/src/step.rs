@@ -472,13 +472,6 @@ unsafe fn columns_portable<const MODE: u8, const DIAG: bool, const LEAK: bool>(
     unsafe { columns::<[f64; 4], MODE, DIAG, LEAK>(p, job) }
 }
 
-/// Whether the AVX2 + FMA compilation runs: the CPU has it and
-/// [`crate::set_vector_kernels`] allows it.
-#[inline]
-fn has_fma() -> bool {
-    crate::kernels::use_vector()
-}
-
 /// Which compilation of the passes runs. Both give the same bits.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 pub(crate) enum Compiled {
@@ -507,7 +500,7 @@ unsafe fn run<const MODE: u8>(which: Compiled, form: RateForm<'_>, job: Job<'_>)
         job: Job<'_>,
     ) {
         #[cfg(target_arch = "x86_64")]
-        if which == Compiled::Best && has_fma() {
+        if which == Compiled::Best && crate::kernels::vector_kernels() {
             // SAFETY: the CPU has AVX2 and FMA (just checked); the rest is
             // forwarded from the caller.
             return unsafe { columns_fma::<MODE, DIAG, LEAK>(p, job) };
