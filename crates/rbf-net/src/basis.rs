@@ -11,7 +11,7 @@
 //! ```
 //!
 //! with `exp` the `libm` crate's (not the C library's, whose last bits differ
-//! between platforms), so the bits are the same on every machine.
+//! between platforms), so the bits are the same on every 64-bit machine.
 //!
 //! [`SeparableGaussian`] may evaluate faster (see its docs); its result stays
 //! within `1e-13` relative of the direct formula.
