@@ -28,6 +28,11 @@ pub trait Basis {
     fn n_basis(&self) -> usize;
     /// Evaluate `Y(x)` into `out` (length `n_basis`).
     fn eval(&self, x: &[f64], out: &mut [f64]);
+    /// This basis as a [`SeparableGaussian`], if it is one (for the fused
+    /// kernels, [`FusedNets`](crate::FusedNets)). The default: `None`.
+    fn as_separable(&self) -> Option<&SeparableGaussian> {
+        None
+    }
 }
 
 /// Smallest accepted squared width `s^2` of a Gaussian. Below it,
@@ -777,6 +782,20 @@ impl SeparableGaussian {
         self.inputs.get(i).is_some_and(|b| b.fast.is_some())
     }
 
+    /// For the fused kernels ([`crate::fused`]): the lane parameters of each
+    /// group of four consecutive inputs.
+    pub(crate) fn lane_groups(&self) -> &[Group] {
+        &self.groups
+    }
+
+    /// For the fused kernels: input `i`'s fast-path data (if it qualifies)
+    /// and its three cached rows (`x_i = -1, 0, 1`, each padded with zeros
+    /// to a multiple of four).
+    pub(crate) fn input_tables(&self, i: usize) -> (Option<&FastInput>, &[f64]) {
+        let b = &self.inputs[i];
+        (b.fast.as_ref(), &b.cached)
+    }
+
     /// [`Basis::eval`] in portable code (the reference for the vector lanes).
     pub(crate) fn eval_portable(&self, x: &[f64], out: &mut [f64]) {
         for (b, &xi) in self.inputs.iter().zip(x) {
@@ -905,6 +924,10 @@ impl Basis for SeparableGaussian {
             return unsafe { self.eval_avx2(x, out) };
         }
         self.eval_portable(x, out);
+    }
+
+    fn as_separable(&self) -> Option<&SeparableGaussian> {
+        Some(self)
     }
 }
 
@@ -1144,6 +1167,13 @@ impl Basis for AnyBasis {
         match self {
             AnyBasis::Separable(b) => b.eval(x, out),
             AnyBasis::Joint(b) => b.eval(x, out),
+        }
+    }
+
+    fn as_separable(&self) -> Option<&SeparableGaussian> {
+        match self {
+            AnyBasis::Separable(b) => Some(b),
+            AnyBasis::Joint(_) => None,
         }
     }
 }

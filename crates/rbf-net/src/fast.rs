@@ -292,6 +292,24 @@ pub(crate) mod avx2 {
             // Built from scalars: the inputs were usually just stored one by
             // one, and a 256-bit load of them would stall on forwarding.
             let x = _mm256_set_m128d(_mm_set_pd(ld(3), ld(2)), _mm_set_pd(ld(1), ld(0)));
+            let (av, bv, gate, cached) = kernels_v(g, x);
+            _mm256_storeu_pd(a.as_mut_ptr(), av);
+            _mm256_storeu_pd(b.as_mut_ptr(), bv);
+            (a, b, gate, cached)
+        }
+    }
+
+    /// [`kernels`] on a vector of four inputs: `(A, B, gate bits,
+    /// cached-value bits)` (bit `l` of the gate: lane `l` is inside the fast
+    /// path's range; of the cached bits: `x_l` is -1, 0 or 1).
+    ///
+    /// # Safety
+    /// Only inlined into functions that enable AVX2 and FMA.
+    #[inline(always)]
+    pub(crate) unsafe fn kernels_v(g: &Group, x: __m256d) -> (__m256d, __m256d, u32, u32) {
+        // SAFETY: value intrinsics (the caller's target features) and loads
+        // of the group's four-element arrays.
+        unsafe {
             let v = _mm256_sub_pd(x, _mm256_loadu_pd(g.c0.as_ptr()));
             let abs_v = _mm256_andnot_pd(_mm256_set1_pd(-0.0), v);
             let gate = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LE_OQ>(
@@ -305,9 +323,7 @@ pub(crate) mod avx2 {
             )) as u32;
             let ta = _mm256_mul_pd(_mm256_mul_pd(v, v), _mm256_loadu_pd(g.neg_a.as_ptr()));
             let tb = _mm256_mul_pd(v, _mm256_loadu_pd(g.two_a_h.as_ptr()));
-            _mm256_storeu_pd(a.as_mut_ptr(), exp4(ta));
-            _mm256_storeu_pd(b.as_mut_ptr(), exp4(tb));
-            (a, b, gate, cached)
+            (exp4(ta), exp4(tb), gate, cached)
         }
     }
 
@@ -408,8 +424,29 @@ pub(crate) mod avx2 {
         // SAFETY: value intrinsics, and exactly the accesses the caller vouches
         // for.
         unsafe {
-            let av = _mm256_broadcast_sd(&a);
-            let bv = _mm256_broadcast_sd(&b);
+            let y = row_vecs::<NV>(g, _mm256_broadcast_sd(&a), _mm256_broadcast_sd(&b));
+            for (v, &yv) in y.iter().enumerate() {
+                store_vec::<NV>(out, v, tail, yv);
+            }
+        }
+    }
+
+    /// The `NV` vectors of the row `y_j = A B^j g_j` (see [`FastInput::row`])
+    /// from `A` and `B` in every lane (`av`, `bv`) and the padded `g_j` at
+    /// `g`. The lanes past the row's end are `P 0 = 0` for finite `P`.
+    ///
+    /// # Safety
+    /// Only inlined into functions that enable AVX2 and FMA; `g` is valid
+    /// for `4 NV` reads.
+    #[inline(always)]
+    pub(crate) unsafe fn row_vecs<const NV: usize>(
+        g: *const f64,
+        av: __m256d,
+        bv: __m256d,
+    ) -> [__m256d; NV] {
+        // SAFETY: value intrinsics, and the `4 NV` reads the caller vouches
+        // for.
+        unsafe {
             let b2 = _mm256_mul_pd(bv, bv);
             let ab2 = _mm256_mul_pd(av, b2);
             let t1 = _mm256_blend_pd::<0b1010>(_mm256_set1_pd(1.0), bv);
@@ -419,7 +456,10 @@ pub(crate) mod avx2 {
             let b4 = _mm256_mul_pd(b2, b2);
             let b8 = _mm256_mul_pd(b4, b4);
             let b16 = _mm256_mul_pd(b8, b8);
-            for v in 0..NV {
+            // A loop, not `array::from_fn`: a closure would not inherit the
+            // caller's target features, and the intrinsics would not inline.
+            let mut y = [p0; NV];
+            for (v, yv) in y.iter_mut().enumerate() {
                 // b_(4v) as in `super::powers4`.
                 let p = match v {
                     0 => p0,
@@ -431,9 +471,9 @@ pub(crate) mod avx2 {
                     6 => _mm256_mul_pd(p0, _mm256_mul_pd(b16, b8)),
                     _ => _mm256_mul_pd(p0, _mm256_mul_pd(b16, _mm256_mul_pd(b8, b4))),
                 };
-                let y = _mm256_mul_pd(p, _mm256_loadu_pd(g.add(4 * v)));
-                store_vec::<NV>(out, v, tail, y);
+                *yv = _mm256_mul_pd(p, _mm256_loadu_pd(g.add(4 * v)));
             }
+            y
         }
     }
 }

@@ -155,6 +155,48 @@ pub trait LearningLaw {
     /// Check that the law fits a network with `n_basis` basis functions
     /// (a diagonal learning rate must have `n_basis` entries).
     fn check_dims(&self, n_basis: usize) -> Result<(), crate::RbfError>;
+    /// The law as a member of the leakage family with a scalar learning
+    /// rate, for the fused kernels ([`FusedNets`](crate::FusedNets)):
+    /// `Some` only if [`output_and_step`](Self::output_and_step) is exactly
+    /// the factored step of that family with the returned `eta` and leakage
+    /// and nothing else (no projection, no dead zone). The default: `None`.
+    fn scalar_leakage(&self) -> Option<ScalarLeakage> {
+        None
+    }
+}
+
+/// The leakage coefficient `c` of a law of the leakage family (module docs:
+/// `Theta' = eta (Y e_f^T - c Theta)`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum Leakage {
+    /// No leakage term ([`Gradient`]).
+    None,
+    /// `c = sigma`, a constant ([`SigmaModification`]).
+    Constant(f64),
+    /// `c = delta |e_f|_2` ([`EModification`], paper eq. 28).
+    ErrorNorm(f64),
+}
+
+/// A law of the leakage family with a scalar learning rate `eta`
+/// ([`LearningLaw::scalar_leakage`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ScalarLeakage {
+    /// The scalar learning rate `eta` (`eta I`).
+    pub eta: f64,
+    /// The leakage coefficient.
+    pub leakage: Leakage,
+}
+
+impl LearningRate {
+    /// `Some(ScalarLeakage)` with `leakage` for a scalar rate, `None` for a
+    /// diagonal one.
+    fn scalar_leakage(&self, leakage: Leakage) -> Option<ScalarLeakage> {
+        match self {
+            LearningRate::Scalar(eta) => Some(ScalarLeakage { eta: *eta, leakage }),
+            LearningRate::Diagonal(_) => None,
+        }
+    }
 }
 
 // ---------------------------------------------------------------------------
@@ -379,8 +421,13 @@ fn check_nonneg(field: &'static str, v: f64) -> Result<(), RbfError> {
 /// three passes share the kernels and differ only in the leakage `c`
 /// (`None` for the gradient law), computed by `$leak` from the law and `e_f`.
 macro_rules! leakage_law {
-    ($ty:ty, |$law:ident, $e:ident| $leak:expr) => {
+    ($ty:ty, |$law:ident, $e:ident| $leak:expr, |$flaw:ident| $form:expr) => {
         impl LearningLaw for $ty {
+            fn scalar_leakage(&self) -> Option<ScalarLeakage> {
+                let $flaw = self;
+                self.eta.scalar_leakage($form)
+            }
+
             #[inline]
             fn weight_rate(
                 &self,
@@ -452,7 +499,7 @@ impl Gradient {
     }
 }
 
-leakage_law!(Gradient, |_law, _e| None);
+leakage_law!(Gradient, |_law, _e| None, |_law| Leakage::None);
 
 /// e-modification (eq. 28): `Theta' = eta Y e_f^T - delta |e_f| eta Theta`.
 ///
@@ -490,7 +537,9 @@ impl EModification {
     }
 }
 
-leakage_law!(EModification, |law, e| Some(law.delta * norm2(e)));
+leakage_law!(EModification, |law, e| Some(law.delta * norm2(e)), |law| {
+    Leakage::ErrorNorm(law.delta)
+});
 
 /// sigma-modification: `Theta' = eta Y e_f^T - sigma eta Theta`.
 ///
@@ -526,7 +575,9 @@ impl SigmaModification {
     }
 }
 
-leakage_law!(SigmaModification, |law, _e| Some(law.sigma));
+leakage_law!(SigmaModification, |law, _e| Some(law.sigma), |law| {
+    Leakage::Constant(law.sigma)
+});
 
 /// Projection onto the Frobenius ball `|Theta|_F <= bound` around an inner law.
 ///
@@ -838,6 +889,15 @@ impl LearningLaw for AnyLaw {
             AnyLaw::SigmaModification(l) => l.project(weights),
             AnyLaw::Projection(l) => l.project(weights),
             AnyLaw::DeadZone(l) => l.project(weights),
+        }
+    }
+
+    fn scalar_leakage(&self) -> Option<ScalarLeakage> {
+        match self {
+            AnyLaw::Gradient(l) => l.scalar_leakage(),
+            AnyLaw::EModification(l) => l.scalar_leakage(),
+            AnyLaw::SigmaModification(l) => l.scalar_leakage(),
+            AnyLaw::Projection(_) | AnyLaw::DeadZone(_) => None,
         }
     }
 

@@ -45,6 +45,7 @@
 mod basis;
 mod error;
 mod fast;
+mod fused;
 mod kernels;
 mod law;
 mod net;
@@ -52,9 +53,10 @@ mod step;
 
 pub use basis::{AnyBasis, Basis, JointGaussian, SeparableGaussian};
 pub use error::RbfError;
+pub use fused::{FUSED_PER_INPUT, FusedNet, FusedNets};
 pub use kernels::{set_vector_kernels, vector_kernels};
 pub use law::{
-    AnyLaw, DeadZone, EModification, Gradient, LearningLaw, LearningRate, Projection,
-    SigmaModification,
+    AnyLaw, DeadZone, EModification, Gradient, Leakage, LearningLaw, LearningRate, Projection,
+    ScalarLeakage, SigmaModification,
 };
 pub use net::{RbfNet, frobenius_norm, network_output};

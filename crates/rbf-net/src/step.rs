@@ -79,7 +79,7 @@ const STEP: u8 = 2;
 
 /// The leakage factor `a = fma(-g, c, 1) = 1 - g c` (one rounding).
 #[inline(always)]
-fn leak_factor(g: f64, c: f64) -> f64 {
+pub(crate) fn leak_factor(g: f64, c: f64) -> f64 {
     (-g).mul_add(c, 1.0)
 }
 

@@ -2,7 +2,8 @@
 //! `SeparableGaussian::eval`: cached rows, lane recurrence, scalar recurrence,
 //! direct formula; `JointGaussian`, `AnyBasis`), `network_output`,
 //! `frobenius_norm`, every learning law's `weight_rate` and `project`
-//! (including `AnyLaw` nesting) and `RbfNet::{output, forward}`. A counting
+//! (including `AnyLaw` nesting), `RbfNet::{output, forward}` and
+//! `FusedNets::output_and_step`. A counting
 //! global allocator counts, per thread (so tests running in parallel do not
 //! see each other), the allocations made while enabled; a deliberate
 //! allocation shows that the counter can fail the test.
@@ -134,4 +135,43 @@ fn output_rates_and_projection_do_not_allocate() {
     assert_eq!(n, 0);
     // The projection was active (the weights were scaled onto the ball).
     assert!(frobenius_norm(MatRef::from_column_major_slice(&theta, 88, 2)) <= 0.5);
+}
+
+#[test]
+fn the_fused_pass_does_not_allocate() {
+    let (b1, b2) = (SeparableGaussian::paper(8), SeparableGaussian::paper(4));
+    let law = EModification::new(LearningRate::Scalar(0.109), 0.01).unwrap();
+    let form = law.scalar_leakage().unwrap();
+    let plan = rbf_net::FusedNets::new(&[
+        rbf_net::FusedNet {
+            basis: &b1,
+            law: form,
+            n_outputs: 2,
+            weights_at: 0,
+        },
+        rbf_net::FusedNet {
+            basis: &b2,
+            law: form,
+            n_outputs: 1,
+            weights_at: 177,
+        },
+    ])
+    .unwrap();
+    let mut state = vec![0.01; 222];
+    let mut out = [0.0; 3];
+    let x = [
+        0.28, 0.78, -0.03, 0.06, 0.1, -0.35, 1.0, -1.0, 0.2, 0.0, 0.5, 1.0,
+    ];
+    let mut ran = false;
+    let n = count_allocs(|| {
+        for _ in 0..3 {
+            ran |= plan.output_and_step(&x, &[0.1, -0.2, 0.3], 1e-4, &mut state, &mut out);
+        }
+        // Declining (an input out of range) does not allocate either.
+        let mut far = x;
+        far[3] = 1e3;
+        ran |= plan.output_and_step(&far, &[0.1, -0.2, 0.3], 1e-4, &mut state, &mut out);
+    });
+    assert_eq!(n, 0);
+    let _ = ran;
 }

@@ -1,0 +1,512 @@
+//! One fused pass for several networks: basis rows, network outputs and the
+//! forward-Euler step of their weights, with the basis rows kept in
+//! registers.
+//!
+//! [`Basis::eval`](crate::Basis::eval) followed by
+//! [`LearningLaw::output_and_step`](crate::LearningLaw::output_and_step)
+//! writes `Y` to memory and reads it back. Each input's row of eleven
+//! Gaussians is written as three vectors (four, four and three lanes) at
+//! offsets `11 i`, while the weight pass reads `Y` four aligned elements at a
+//! time, so almost every read straddles two writes, which a CPU cannot
+//! forward from its store buffer: the pass waits until the basis's stores
+//! have left it. [`FusedNets`] keeps the rows in registers and rearranges
+//! them into the pass's vectors with lane shuffles (pure data movement), so
+//! it performs exactly the IEEE operations of the two calls, in the same
+//! order, and gives the same bits (tested); it also evaluates the
+//! exponentials of every network before the first weight pass, and does the
+//! work of several networks in one call.
+//!
+//! It covers what the paper needs and declines everything else, which then
+//! takes the general path: [`SeparableGaussian`] bases whose every input
+//! takes the fast path with exactly [`FUSED_PER_INPUT`] Gaussians, a number
+//! of inputs that is a multiple of four (up to 16 per network, 32 in all),
+//! one or two outputs per network, and a law of the leakage family with a
+//! scalar rate ([`LearningLaw::scalar_leakage`](crate::LearningLaw::scalar_leakage)).
+//! At run time it needs AVX2 and FMA ([`vector_kernels`](crate::vector_kernels));
+//! on CPUs that also have AVX-512F and AVX-512VL the same code is compiled a
+//! second time to use their 32 vector registers (the operations stay 256-bit
+//! wide, so the bits are the same).
+
+use crate::basis::SeparableGaussian;
+use crate::fast::Group;
+use crate::law::{Leakage, ScalarLeakage};
+
+/// The number of Gaussians per input the fused kernel handles: eleven (the
+/// paper's). Four rows of eleven fill eleven vectors of four exactly, which
+/// the kernel rearranges in registers.
+pub const FUSED_PER_INPUT: usize = 11;
+/// Most groups of four inputs in one network (16 inputs).
+const MAX_NET_GROUPS: usize = 4;
+/// Most groups of four inputs over all networks (32 inputs).
+const MAX_GROUPS: usize = 8;
+/// Most outputs of one network.
+const MAX_OUTPUTS: usize = 2;
+/// Per input: `g_j` padded to 12, then the cached rows for `x = -1, 0, 1`,
+/// each padded to 12.
+const TABLE: usize = 48;
+
+/// One network of a [`FusedNets`].
+#[derive(Debug, Clone, Copy)]
+pub struct FusedNet<'a> {
+    /// Its basis.
+    pub basis: &'a SeparableGaussian,
+    /// Its law ([`LearningLaw::scalar_leakage`](crate::LearningLaw::scalar_leakage)).
+    pub law: ScalarLeakage,
+    /// Its number of outputs (columns of its weight matrix).
+    pub n_outputs: usize,
+    /// Where its weights (column-major, `n_basis x n_outputs`) start in the
+    /// caller's state vector.
+    pub weights_at: usize,
+}
+
+/// The plan of one network.
+#[derive(Debug, Clone, Copy)]
+struct NetPlan {
+    /// Number of groups of four inputs, and the index of the first one in
+    /// [`FusedNets::groups`] (its inputs come at `4 g0 ..` in `x`).
+    n_groups: usize,
+    g0: usize,
+    /// Outputs, and where its errors and outputs start in `e` and `out`.
+    m: usize,
+    e_at: usize,
+    /// Where its weights start in the state, and its number of basis
+    /// functions (`44 n_groups`).
+    w_at: usize,
+    n_basis: usize,
+    law: ScalarLeakage,
+}
+
+/// Several networks evaluated, output and stepped in one call (module docs),
+/// with the same bits as [`Basis::eval`](crate::Basis::eval) and
+/// [`LearningLaw::output_and_step`](crate::LearningLaw::output_and_step)
+/// network by network.
+///
+/// The networks' inputs are concatenated in one slice `x`, their errors
+/// `e_f` in one slice `e`, their outputs in one slice `out`, and their
+/// weights live in one state vector at the offsets given at construction.
+#[derive(Debug, Clone)]
+pub struct FusedNets {
+    nets: Vec<NetPlan>,
+    /// Lane parameters of every group of four inputs, all networks in order.
+    groups: Vec<Group>,
+    /// [`TABLE`] values per input, all networks in order.
+    tables: Vec<f64>,
+    n_x: usize,
+    n_e: usize,
+    /// One past the last weight in the state.
+    w_end: usize,
+    /// The CPU has AVX-512F and AVX-512VL (the wide-register compilation).
+    wide: bool,
+}
+
+impl FusedNets {
+    /// The fused plan for `nets`, or `None` if one of them is outside what
+    /// the kernel covers (module docs), the networks' weight ranges are not
+    /// in increasing order without overlap, or there are none.
+    pub fn new(nets: &[FusedNet<'_>]) -> Option<Self> {
+        if nets.is_empty() {
+            return None;
+        }
+        let mut plan = FusedNets {
+            nets: Vec::with_capacity(nets.len()),
+            groups: Vec::new(),
+            tables: Vec::new(),
+            n_x: 0,
+            n_e: 0,
+            w_end: 0,
+            wide: cpu_has_wide_registers(),
+        };
+        for net in nets {
+            let b = net.basis;
+            let n_in = crate::Basis::n_inputs(b);
+            let n_groups = n_in / 4;
+            let m = net.n_outputs;
+            if n_in % 4 != 0
+                || !(1..=MAX_NET_GROUPS).contains(&n_groups)
+                || plan.groups.len() + n_groups > MAX_GROUPS
+                || !(1..=MAX_OUTPUTS).contains(&m)
+                || net.weights_at < plan.w_end
+                || !net.law.eta.is_finite()
+            {
+                return None;
+            }
+            for i in 0..n_in {
+                let (fast, cached) = b.input_tables(i);
+                let fast = fast?;
+                if fast.n != FUSED_PER_INPUT || fast.g.len() != 12 || cached.len() != 36 {
+                    return None;
+                }
+                plan.tables.extend_from_slice(&fast.g);
+                plan.tables.extend_from_slice(cached);
+            }
+            let n_basis = n_in * FUSED_PER_INPUT;
+            debug_assert_eq!(crate::Basis::n_basis(b), n_basis);
+            debug_assert_eq!(b.lane_groups().len(), n_groups);
+            plan.nets.push(NetPlan {
+                n_groups,
+                g0: plan.groups.len(),
+                m,
+                e_at: plan.n_e,
+                w_at: net.weights_at,
+                n_basis,
+                law: net.law,
+            });
+            plan.groups.extend_from_slice(b.lane_groups());
+            plan.n_x += n_in;
+            plan.n_e += m;
+            plan.w_end = net.weights_at + n_basis * m;
+        }
+        Some(plan)
+    }
+
+    /// Total number of inputs (the length of `x`).
+    pub fn n_inputs(&self) -> usize {
+        self.n_x
+    }
+
+    /// Total number of outputs (the length of `e` and `out`).
+    pub fn n_outputs(&self) -> usize {
+        self.n_e
+    }
+
+    /// For every network: `Y(x)`, its output `Theta^T Y` into `out`, and its
+    /// weights (in `state`) stepped by its law with step `ts`, exactly as
+    /// [`Basis::eval`](crate::Basis::eval) and
+    /// [`LearningLaw::output_and_step`](crate::LearningLaw::output_and_step)
+    /// would. Returns `true` if it did; `false` if it did nothing at all
+    /// (`out` and `state` untouched) because the vector kernels are off or
+    /// unsupported, an input is outside the fast path's range (or not
+    /// finite), or a slice has the wrong length (`x`: [`n_inputs`](Self::n_inputs),
+    /// `e` and `out`: [`n_outputs`](Self::n_outputs), `state`: at least the
+    /// end of the last network's weights). The caller then takes the general
+    /// path. Does not allocate.
+    pub fn output_and_step(
+        &self,
+        x: &[f64],
+        e: &[f64],
+        ts: f64,
+        state: &mut [f64],
+        out: &mut [f64],
+    ) -> bool {
+        if x.len() != self.n_x
+            || e.len() != self.n_e
+            || out.len() != self.n_e
+            || state.len() < self.w_end
+        {
+            return false;
+        }
+        #[cfg(target_arch = "x86_64")]
+        if crate::kernels::vector_kernels() {
+            // SAFETY: `vector_kernels` is true only on CPUs with AVX2 and
+            // FMA, and `wide` only on CPUs that also have AVX-512F and
+            // AVX-512VL; the slice lengths were checked above.
+            return unsafe {
+                if self.wide {
+                    avx::run_wide(self, x, e, ts, state, out)
+                } else {
+                    avx::run_avx2(self, x, e, ts, state, out)
+                }
+            };
+        }
+        let _ = ts;
+        false
+    }
+}
+
+/// Whether this CPU has AVX-512F and AVX-512VL (and AVX2 and FMA).
+fn cpu_has_wide_registers() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("fma")
+            && std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx512vl")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod avx {
+    //! The kernel, written once and compiled twice (AVX2 + FMA; and with
+    //! AVX-512F/VL enabled for their registers).
+    use core::arch::x86_64::{
+        __m256d, _mm256_add_pd, _mm256_blend_pd, _mm256_fmadd_pd, _mm256_loadu_pd, _mm256_mul_pd,
+        _mm256_permute2f128_pd, _mm256_permute4x64_pd, _mm256_set1_pd, _mm256_setr_pd,
+        _mm256_setzero_pd, _mm256_shuffle_pd, _mm256_storeu_pd,
+    };
+
+    use super::{FusedNets, Leakage, MAX_GROUPS, NetPlan, TABLE};
+    use crate::fast::avx2::{kernels_v, row_vecs};
+
+    /// The AVX2 + FMA compilation.
+    ///
+    /// # Safety
+    /// The CPU has AVX2 and FMA; the slice lengths are as
+    /// [`FusedNets::output_and_step`] checks them.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn run_avx2(
+        p: &FusedNets,
+        x: &[f64],
+        e: &[f64],
+        ts: f64,
+        state: &mut [f64],
+        out: &mut [f64],
+    ) -> bool {
+        // SAFETY: forwarded.
+        unsafe { run(p, x, e, ts, state, out) }
+    }
+
+    /// The same code with AVX-512F and AVX-512VL enabled: the compiler may
+    /// use 32 vector registers (fewer spills); the operations are the same
+    /// 256-bit ones.
+    ///
+    /// # Safety
+    /// The CPU has AVX2, FMA, AVX-512F and AVX-512VL; slices as
+    /// [`run_avx2`].
+    #[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
+    pub(super) unsafe fn run_wide(
+        p: &FusedNets,
+        x: &[f64],
+        e: &[f64],
+        ts: f64,
+        state: &mut [f64],
+        out: &mut [f64],
+    ) -> bool {
+        // SAFETY: forwarded.
+        unsafe { run(p, x, e, ts, state, out) }
+    }
+
+    /// The kernels (`A`, `B`) of every group first, then network by
+    /// network the rows, rearranged in registers, and the weight pass.
+    ///
+    /// # Safety
+    /// As [`run_avx2`]; only inlined into it and [`run_wide`].
+    #[inline(always)]
+    unsafe fn run(
+        p: &FusedNets,
+        x: &[f64],
+        e: &[f64],
+        ts: f64,
+        state: &mut [f64],
+        out: &mut [f64],
+    ) -> bool {
+        // SAFETY (whole function): value intrinsics under the caller's
+        // target features; the lengths of `x`, `e`, `out` and `state` were
+        // checked by `output_and_step`, and `FusedNets::new` guarantees the
+        // plan's shapes (below).
+        unsafe {
+            let zero = _mm256_setzero_pd();
+            let mut xs = [zero; MAX_GROUPS];
+            let mut ab = [(zero, zero); MAX_GROUPS];
+            let mut cached = [0u32; MAX_GROUPS];
+            let mut ok = true;
+            for (gi, g) in p.groups.iter().enumerate() {
+                // Built from scalars: the caller usually just stored them one
+                // by one, and a 256-bit load would stall on forwarding.
+                let xg = &x[4 * gi..4 * gi + 4];
+                let xv = _mm256_setr_pd(xg[0], xg[1], xg[2], xg[3]);
+                let (a, b, gate, c) = kernels_v(g, xv);
+                ok &= (gate | c) == 0b1111;
+                xs[gi] = xv;
+                ab[gi] = (a, b);
+                cached[gi] = c;
+            }
+            if !ok {
+                return false;
+            }
+            let k = Kernels {
+                xs: &xs,
+                ab: &ab,
+                cached: &cached,
+                tables: &p.tables,
+            };
+            for net in &p.nets {
+                let leak = !matches!(net.law.leakage, Leakage::None);
+                match (net.n_groups, net.m, leak) {
+                    (1, 1, true) => net_pass::<1, 1, true>(&k, net, e, ts, state, out),
+                    (1, 1, false) => net_pass::<1, 1, false>(&k, net, e, ts, state, out),
+                    (1, _, true) => net_pass::<1, 2, true>(&k, net, e, ts, state, out),
+                    (1, _, false) => net_pass::<1, 2, false>(&k, net, e, ts, state, out),
+                    (2, 1, true) => net_pass::<2, 1, true>(&k, net, e, ts, state, out),
+                    (2, 1, false) => net_pass::<2, 1, false>(&k, net, e, ts, state, out),
+                    (2, _, true) => net_pass::<2, 2, true>(&k, net, e, ts, state, out),
+                    (2, _, false) => net_pass::<2, 2, false>(&k, net, e, ts, state, out),
+                    (3, 1, true) => net_pass::<3, 1, true>(&k, net, e, ts, state, out),
+                    (3, 1, false) => net_pass::<3, 1, false>(&k, net, e, ts, state, out),
+                    (3, _, true) => net_pass::<3, 2, true>(&k, net, e, ts, state, out),
+                    (3, _, false) => net_pass::<3, 2, false>(&k, net, e, ts, state, out),
+                    (_, 1, true) => net_pass::<4, 1, true>(&k, net, e, ts, state, out),
+                    (_, 1, false) => net_pass::<4, 1, false>(&k, net, e, ts, state, out),
+                    (_, _, true) => net_pass::<4, 2, true>(&k, net, e, ts, state, out),
+                    (_, _, false) => net_pass::<4, 2, false>(&k, net, e, ts, state, out),
+                }
+            }
+            true
+        }
+    }
+
+    /// What the first phase computed, per group of four inputs.
+    struct Kernels<'a> {
+        xs: &'a [__m256d; MAX_GROUPS],
+        ab: &'a [(__m256d, __m256d); MAX_GROUPS],
+        cached: &'a [u32; MAX_GROUPS],
+        tables: &'a [f64],
+    }
+
+    /// Lane `L` of `v` in every lane.
+    #[inline(always)]
+    unsafe fn lane<const L: usize>(v: __m256d) -> __m256d {
+        // SAFETY: value intrinsics (caller's target features).
+        unsafe {
+            match L {
+                0 => _mm256_permute4x64_pd::<0x00>(v),
+                1 => _mm256_permute4x64_pd::<0x55>(v),
+                2 => _mm256_permute4x64_pd::<0xAA>(v),
+                _ => _mm256_permute4x64_pd::<0xFF>(v),
+            }
+        }
+    }
+
+    /// The three vectors of row `L` of group `gi` (input `4 gi + L`): the
+    /// cached row for `x = -1, 0, 1`, else `A B^j g_j` exactly as the basis
+    /// forms it.
+    #[inline(always)]
+    unsafe fn row<const L: usize>(k: &Kernels<'_>, gi: usize) -> [__m256d; 3] {
+        let t = &k.tables[(4 * gi + L) * TABLE..(4 * gi + L + 1) * TABLE];
+        // SAFETY: `t` holds TABLE = 48 values: g_j at 0..12, the cached rows
+        // at 12..48; value intrinsics otherwise.
+        unsafe {
+            if k.cached[gi] >> L & 1 != 0 {
+                let mut xv = [0.0; 4];
+                _mm256_storeu_pd(xv.as_mut_ptr(), k.xs[gi]);
+                // x is -1, 0 or 1 (either zero): rows -1, 0, 1.
+                let c = &t[12 + 12 * ((xv[L] + 1.0) as usize).min(2)..][..12];
+                [
+                    _mm256_loadu_pd(c.as_ptr()),
+                    _mm256_loadu_pd(c.as_ptr().add(4)),
+                    _mm256_loadu_pd(c.as_ptr().add(8)),
+                ]
+            } else {
+                let (a, b) = k.ab[gi];
+                row_vecs::<3>(t.as_ptr(), lane::<L>(a), lane::<L>(b))
+            }
+        }
+    }
+
+    /// `[a1, a2, a3, b0]`.
+    #[inline(always)]
+    unsafe fn shift1(a: __m256d, b: __m256d) -> __m256d {
+        // SAFETY: value intrinsics (caller's target features).
+        unsafe { _mm256_shuffle_pd::<0b0101>(a, _mm256_permute2f128_pd::<0x21>(a, b)) }
+    }
+
+    /// `[a3, b0, b1, b2]`.
+    #[inline(always)]
+    unsafe fn shift3(a: __m256d, b: __m256d) -> __m256d {
+        // SAFETY: value intrinsics (caller's target features).
+        unsafe { _mm256_shuffle_pd::<0b0101>(_mm256_permute2f128_pd::<0x21>(a, b), b) }
+    }
+
+    /// The eleven vectors `Y[4c..4c + 4]` of four consecutive rows of eleven
+    /// (`r[l]`: row `l` as three vectors, the last one's fourth lane
+    /// unused): rows start at lanes 0, 3, 2 and 1 of vectors 0, 2, 5 and 8.
+    #[inline(always)]
+    unsafe fn rearrange(r: &[[__m256d; 3]; 4]) -> [__m256d; 11] {
+        // SAFETY: value intrinsics (caller's target features).
+        unsafe {
+            [
+                r[0][0],
+                r[0][1],
+                // [r0_8, r0_9, r0_10, r1_0]
+                _mm256_blend_pd::<0b1000>(r[0][2], _mm256_permute4x64_pd::<0x00>(r[1][0])),
+                shift1(r[1][0], r[1][1]),
+                shift1(r[1][1], r[1][2]),
+                // [r1_9, r1_10, r2_0, r2_1]
+                _mm256_permute2f128_pd::<0x20>(
+                    _mm256_permute4x64_pd::<0b00_00_10_01>(r[1][2]),
+                    r[2][0],
+                ),
+                _mm256_permute2f128_pd::<0x21>(r[2][0], r[2][1]),
+                _mm256_permute2f128_pd::<0x21>(r[2][1], r[2][2]),
+                // [r2_10, r3_0, r3_1, r3_2]
+                shift3(_mm256_permute4x64_pd::<0b10_00_00_00>(r[2][2]), r[3][0]),
+                shift3(r[3][0], r[3][1]),
+                shift3(r[3][1], r[3][2]),
+            ]
+        }
+    }
+
+    /// One network: its rows, output and weight step (`NG` groups, `M`
+    /// outputs, with or without leakage), the association and the
+    /// operations of `crate::step` (`pass`).
+    #[inline(always)]
+    unsafe fn net_pass<const NG: usize, const M: usize, const LEAK: bool>(
+        k: &Kernels<'_>,
+        net: &NetPlan,
+        e: &[f64],
+        ts: f64,
+        state: &mut [f64],
+        out: &mut [f64],
+    ) {
+        let n = net.n_basis;
+        debug_assert_eq!(n, 44 * NG);
+        let e = &e[net.e_at..net.e_at + M];
+        let out = &mut out[net.e_at..net.e_at + M];
+        let w = &mut state[net.w_at..net.w_at + M * n];
+        let c = match net.law.leakage {
+            Leakage::None => 0.0,
+            Leakage::Constant(c) => c,
+            Leakage::ErrorNorm(delta) => delta * crate::law::norm2(e),
+        };
+        let g = ts * net.law.eta;
+        let a = crate::step::leak_factor(g, c);
+        // SAFETY (whole block): value intrinsics; `w` holds `M n` weights
+        // and every access below is at `j n + 4 ci + l < M n` (`ci < 11 NG =
+        // n / 4`).
+        unsafe {
+            let av = _mm256_set1_pd(a);
+            // A loop, not `array::from_fn`: a closure would not inherit the
+            // caller's target features.
+            let mut bv = [av; M];
+            for (b, &ej) in bv.iter_mut().zip(e) {
+                *b = _mm256_set1_pd(g * ej);
+            }
+            let wp = w.as_mut_ptr();
+            let mut acc = [[_mm256_setzero_pd(); 4]; M];
+            for q in 0..NG {
+                let gi = net.g0 + q;
+                let rows = [
+                    row::<0>(k, gi),
+                    row::<1>(k, gi),
+                    row::<2>(k, gi),
+                    row::<3>(k, gi),
+                ];
+                for (i, &yv) in rearrange(&rows).iter().enumerate() {
+                    // Chunk `ci` of four rows goes to accumulator `ci mod 4`.
+                    let ci = 11 * q + i;
+                    for (j, s) in acc.iter_mut().enumerate() {
+                        let tp = wp.add(j * n + 4 * ci);
+                        let tv = _mm256_loadu_pd(tp);
+                        s[ci % 4] = _mm256_fmadd_pd(tv, yv, s[ci % 4]);
+                        let new = if LEAK {
+                            _mm256_fmadd_pd(av, tv, _mm256_mul_pd(bv[j], yv))
+                        } else {
+                            _mm256_fmadd_pd(bv[j], yv, tv)
+                        };
+                        _mm256_storeu_pd(tp, new);
+                    }
+                }
+            }
+            for (o, s) in out.iter_mut().zip(&acc) {
+                let v = _mm256_add_pd(_mm256_add_pd(s[0], s[1]), _mm256_add_pd(s[2], s[3]));
+                let mut l = [0.0; 4];
+                _mm256_storeu_pd(l.as_mut_ptr(), v);
+                // `+ 0.0`: the general pass adds its (empty) scalar tail.
+                *o = ((l[0] + l[1]) + (l[2] + l[3])) + 0.0;
+            }
+        }
+    }
+}

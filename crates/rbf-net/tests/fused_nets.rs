@@ -1,0 +1,290 @@
+//! Law checked: `FusedNets::output_and_step` gives, bit for bit, the outputs
+//! and the stepped weights of `Basis::eval` followed by
+//! `LearningLaw::output_and_step`, network by network (the paper's two
+//! networks and other shapes it accepts: 4 to 16 inputs, one or two outputs,
+//! the three leakage laws, other grids of eleven Gaussians), for inputs
+//! anywhere in the fast path's range and the cached values -1, 0, 1 and -0.
+//! When it declines (an input out of range or not finite, wrong lengths, the
+//! vector kernels off) it returns `false` and touches nothing; and its
+//! constructor declines every configuration it does not cover.
+
+use faer::MatMut;
+use proptest::prelude::*;
+use rbf_net::{
+    AnyLaw, Basis, EModification, FusedNet, FusedNets, Gradient, JointGaussian, LearningLaw,
+    LearningRate, Projection, SeparableGaussian, SigmaModification,
+};
+
+fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
+/// One network of a test case: basis, law, outputs.
+struct Net {
+    basis: SeparableGaussian,
+    law: AnyLaw,
+    m: usize,
+}
+
+impl Net {
+    fn n_weights(&self) -> usize {
+        self.basis.n_basis() * self.m
+    }
+}
+
+/// The networks laid out one after the other in a state vector, with a gap
+/// of one entry between them (where a controller keeps `eps_hat`).
+fn offsets(nets: &[Net]) -> Vec<usize> {
+    let mut at = 0;
+    nets.iter()
+        .map(|n| {
+            let here = at;
+            at += n.n_weights() + 1;
+            here
+        })
+        .collect()
+}
+
+fn plan(nets: &[Net]) -> Option<FusedNets> {
+    let offs = offsets(nets);
+    let specs: Vec<FusedNet<'_>> = nets
+        .iter()
+        .zip(&offs)
+        .map(|(n, &at)| FusedNet {
+            basis: &n.basis,
+            law: n.law.scalar_leakage().expect("a leakage law"),
+            n_outputs: n.m,
+            weights_at: at,
+        })
+        .collect();
+    FusedNets::new(&specs)
+}
+
+/// The general path: every network's `Basis::eval` then `output_and_step`.
+fn general(nets: &[Net], x: &[f64], e: &[f64], ts: f64, state: &mut [f64], out: &mut [f64]) {
+    let (mut xi, mut ei) = (0, 0);
+    for (n, at) in nets.iter().zip(offsets(nets)) {
+        let ni = n.basis.n_inputs();
+        let nb = n.basis.n_basis();
+        let mut y = vec![0.0; nb];
+        n.basis.eval(&x[xi..xi + ni], &mut y);
+        let w = MatMut::from_column_major_slice_mut(&mut state[at..at + nb * n.m], nb, n.m);
+        let mut scratch = vec![0.0; nb * n.m];
+        n.law.output_and_step(
+            &y,
+            &e[ei..ei + n.m],
+            ts,
+            w,
+            &mut out[ei..ei + n.m],
+            MatMut::from_column_major_slice_mut(&mut scratch, nb, n.m),
+        );
+        xi += ni;
+        ei += n.m;
+    }
+}
+
+fn law(kind: u8, eta: f64, leak: f64) -> AnyLaw {
+    let rate = LearningRate::Scalar(eta);
+    match kind % 3 {
+        0 => EModification::new(rate, leak).unwrap().into(),
+        1 => SigmaModification::new(rate, leak).unwrap().into(),
+        _ => Gradient::new(rate).unwrap().into(),
+    }
+}
+
+fn paper_nets(kind: u8) -> Vec<Net> {
+    vec![
+        Net {
+            basis: SeparableGaussian::paper(8),
+            law: law(kind, 0.109, 0.01),
+            m: 2,
+        },
+        Net {
+            basis: SeparableGaussian::paper(4),
+            law: law(kind, 0.109, 0.01),
+            m: 1,
+        },
+    ]
+}
+
+/// An input: mostly inside the paper grid's fast range (about -22 to 12),
+/// sometimes exactly one of the cached values.
+fn input() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        6 => -20.0..11.0f64,
+        1 => -1.0..1.0f64,
+        1 => prop::sample::select(vec![-1.0, 0.0, 1.0, -0.0]),
+    ]
+}
+
+/// Run both paths from the same state and compare every bit; returns whether
+/// the fused path ran.
+fn compare(nets: &[Net], x: &[f64], e: &[f64], ts: f64, seed: f64) -> bool {
+    let plan = plan(nets).expect("the plan covers these networks");
+    let len: usize = nets.iter().map(|n| n.n_weights() + 1).sum();
+    let state0: Vec<f64> = (0..len)
+        .map(|i| seed * (0.37 * i as f64 + seed).sin())
+        .collect();
+    let n_out: usize = nets.iter().map(|n| n.m).sum();
+    let (mut s_gen, mut o_gen) = (state0.clone(), vec![0.0; n_out]);
+    general(nets, x, e, ts, &mut s_gen, &mut o_gen);
+    let (mut s_fused, mut o_fused) = (state0.clone(), vec![7.0; n_out]);
+    let ran = plan.output_and_step(x, e, ts, &mut s_fused, &mut o_fused);
+    if ran {
+        assert_eq!(bits(&o_fused), bits(&o_gen), "outputs");
+        assert_eq!(bits(&s_fused), bits(&s_gen), "stepped weights");
+    } else {
+        assert_eq!(bits(&s_fused), bits(&state0), "declined, state untouched");
+        assert!(o_fused.iter().all(|&o| o == 7.0), "declined, out untouched");
+    }
+    ran
+}
+
+/// Whether this CPU runs the vector kernels (the fused path needs them).
+fn vector_cpu() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    #[test]
+    fn paper_networks_give_the_general_paths_bits(
+        x in prop::collection::vec(input(), 12),
+        e in prop::collection::vec(-2.0..2.0f64, 3),
+        ts in prop::sample::select(vec![1e-4, 1e-3, 0.37]),
+        seed in 0.01..1.0f64,
+        kind in 0u8..3,
+    ) {
+        let ran = compare(&paper_nets(kind), &x, &e, ts, seed);
+        // Every input above is inside the fast range: the fused path runs
+        // wherever the vector kernels do (another test may switch them off
+        // for a moment; both paths give the same bits).
+        prop_assert!(ran || !vector_cpu() || !rbf_net::vector_kernels());
+    }
+
+    #[test]
+    fn other_shapes_and_grids_give_the_general_paths_bits(
+        groups in prop::collection::vec((1usize..=4, 1usize..=2), 1..=2),
+        lo in -3.0..1.0f64,
+        span in 2.0..12.0f64,
+        s_rel in 0.4..1.0f64,
+        xs in prop::collection::vec(-1.5..1.5f64, 32),
+        e in prop::collection::vec(-2.0..2.0f64, 4),
+        seed in 0.01..1.0f64,
+        kind in 0u8..3,
+    ) {
+        // Eleven means over lo..lo+span, width s = s_rel * span / 2 (wide
+        // enough for the fast path), inputs within the grid.
+        let s = s_rel * span / 2.0;
+        let nets: Vec<Net> = groups
+            .iter()
+            .map(|&(ng, m)| Net {
+                basis: SeparableGaussian::uniform_grid(4 * ng, lo, lo + span, 11, s).unwrap(),
+                law: law(kind, 0.05 + seed, 0.02),
+                m,
+            })
+            .collect();
+        prop_assume!(nets.iter().all(|n| (0..n.basis.n_inputs()).all(|i| n.basis.is_fast(i))));
+        let n_x: usize = nets.iter().map(|n| n.basis.n_inputs()).sum();
+        let n_e: usize = nets.iter().map(|n| n.m).sum();
+        let x: Vec<f64> = xs[..n_x].iter().map(|u| lo + span * (0.5 + u / 3.0)).collect();
+        let ran = compare(&nets, &x, &e[..n_e], 1e-3, seed);
+        prop_assert!(ran || !vector_cpu() || !rbf_net::vector_kernels());
+    }
+
+    #[test]
+    fn an_input_outside_the_range_declines_and_touches_nothing(
+        x in prop::collection::vec(input(), 12),
+        which in 0usize..12,
+        bad in prop::sample::select(vec![f64::NAN, f64::INFINITY, -1e3, 40.0, -25.0]),
+    ) {
+        let mut x = x;
+        x[which] = bad;
+        let ran = compare(&paper_nets(0), &x, &[0.1, -0.2, 0.3], 1e-4, 0.5);
+        prop_assert!(!ran);
+    }
+}
+
+#[test]
+fn wrong_lengths_decline_and_touch_nothing() {
+    let nets = paper_nets(0);
+    let p = plan(&nets).unwrap();
+    assert_eq!((p.n_inputs(), p.n_outputs()), (12, 3));
+    let mut state = vec![0.5; 222];
+    let mut out = vec![7.0; 3];
+    let x = vec![0.25; 12];
+    let e = [0.1, 0.2, 0.3];
+    assert!(!p.output_and_step(&x[..11], &e, 1e-4, &mut state, &mut out));
+    assert!(!p.output_and_step(&x, &e[..2], 1e-4, &mut state, &mut out));
+    assert!(!p.output_and_step(&x, &e, 1e-4, &mut state[..220], &mut out));
+    assert!(!p.output_and_step(&x, &e, 1e-4, &mut state, &mut out[..2]));
+    assert!(state.iter().all(|&v| v == 0.5) && out.iter().all(|&v| v == 7.0));
+}
+
+#[test]
+fn the_constructor_declines_what_it_does_not_cover() {
+    let emod = EModification::new(LearningRate::Scalar(0.1), 0.01).unwrap();
+    fn net(basis: &SeparableGaussian, m: usize, at: usize) -> FusedNet<'_> {
+        let emod = EModification::new(LearningRate::Scalar(0.1), 0.01).unwrap();
+        FusedNet {
+            basis,
+            law: emod.scalar_leakage().unwrap(),
+            n_outputs: m,
+            weights_at: at,
+        }
+    }
+    let paper8 = SeparableGaussian::paper(8);
+    let paper4 = SeparableGaussian::paper(4);
+    assert!(FusedNets::new(&[net(&paper8, 2, 0), net(&paper4, 1, 177)]).is_some());
+    // No networks; three outputs; overlapping or decreasing weight ranges.
+    assert!(FusedNets::new(&[]).is_none());
+    assert!(FusedNets::new(&[net(&paper8, 3, 0)]).is_none());
+    assert!(FusedNets::new(&[net(&paper8, 2, 0), net(&paper4, 1, 175)]).is_none());
+    // Inputs not a multiple of four, more than 16, or more than 32 in all.
+    assert!(FusedNets::new(&[net(&SeparableGaussian::paper(6), 1, 0)]).is_none());
+    assert!(FusedNets::new(&[net(&SeparableGaussian::paper(20), 1, 0)]).is_none());
+    let p16 = SeparableGaussian::paper(16);
+    let p4b = SeparableGaussian::paper(4);
+    assert!(FusedNets::new(&[net(&p16, 1, 0), net(&p16, 1, 176), net(&p4b, 1, 352)]).is_none());
+    // Other numbers of Gaussians per input; inputs off the fast path.
+    let ten = SeparableGaussian::uniform_grid(4, -5.0, 5.0, 10, 3.0).unwrap();
+    assert!(FusedNets::new(&[net(&ten, 1, 0)]).is_none());
+    let narrow = SeparableGaussian::uniform_grid(4, -5.0, 5.0, 11, 0.5).unwrap();
+    assert!(!narrow.is_fast(0));
+    assert!(FusedNets::new(&[net(&narrow, 1, 0)]).is_none());
+    // Laws outside the leakage family with a scalar rate have no form.
+    let diag = EModification::new(LearningRate::Diagonal(vec![0.1; 44]), 0.01).unwrap();
+    assert!(diag.scalar_leakage().is_none());
+    let proj: AnyLaw = Projection::new(AnyLaw::from(emod.clone()), 10.0)
+        .unwrap()
+        .into();
+    assert!(proj.scalar_leakage().is_none());
+    // A joint basis is not separable.
+    let joint = JointGaussian::new(vec![vec![0.0; 4]], vec![1.0]).unwrap();
+    assert!(joint.as_separable().is_none());
+    assert!(paper8.as_separable().is_some());
+}
+
+#[test]
+fn with_the_vector_kernels_off_it_declines() {
+    // Flipping the process-wide switch is harmless for the other tests of
+    // this binary: both paths give the same bits (and they accept either).
+    let nets = paper_nets(0);
+    let x: Vec<f64> = (0..12).map(|i| 0.1 * i as f64 - 0.55).collect();
+    rbf_net::set_vector_kernels(false);
+    let ran = compare(&nets, &x, &[0.1, -0.2, 0.3], 1e-4, 0.5);
+    rbf_net::set_vector_kernels(true);
+    assert!(!ran);
+    assert_eq!(
+        compare(&nets, &x, &[0.1, -0.2, 0.3], 1e-4, 0.5),
+        vector_cpu()
+    );
+}
