@@ -6,6 +6,7 @@ use std::ops::Range;
 
 use crate::controller::{AdaptiveSummary, Controller, Measurement, Reference};
 use crate::error::CtrlError;
+use crate::fused::{FusedPart, FusedStep};
 
 /// A [`Controller`] that drives only a subset of the robot's joints and
 /// leaves the other torque entries untouched.
@@ -13,11 +14,22 @@ pub trait JointController: Controller {
     /// The joints (indices into the `dof`-long vectors) this controller
     /// writes the torque of. Distinct, each `< dof`.
     fn joints(&self) -> &[usize];
+    /// This part described for the fused step of [`Decentralized`]
+    /// ([`FusedPart`]), if it is of that form: then its
+    /// [`evaluate_and_step`](Controller::evaluate_and_step) must be exactly
+    /// the composite law that `FusedPart` describes. The default: `None`
+    /// (the part always runs its own `evaluate_and_step`).
+    fn fused_part(&self) -> Option<FusedPart<'_>> {
+        None
+    }
 }
 
 impl<C: JointController + ?Sized> JointController for Box<C> {
     fn joints(&self) -> &[usize] {
         (**self).joints()
+    }
+    fn fused_part(&self) -> Option<FusedPart<'_>> {
+        (**self).fused_part()
     }
 }
 
@@ -35,6 +47,16 @@ impl<C: JointController + ?Sized> JointController for Box<C> {
 ///
 /// `evaluate` zeroes the torque, then lets each part write its joints; it
 /// does not allocate (beyond what the parts do, which for [`NnAdaptive`](crate::NnAdaptive) is nothing).
+///
+/// # The fused step
+///
+/// If every part offers a [`FusedPart`] (the paper's two networks do) and
+/// their networks fit [`rbf_net::FusedNets`], `evaluate_and_step` runs all
+/// of them in one fused call instead of part by part: the same operations in
+/// the same order, so the same bits, about a third faster (see
+/// `docs/performance.md`). Where the fused networks decline (vector kernels
+/// off, an input outside the fast path's range) the step runs part by part.
+/// [`set_fused`](Self::set_fused) turns it off and on, to compare.
 #[derive(Debug, Clone)]
 pub struct Decentralized<C> {
     dof: usize,
@@ -45,6 +67,8 @@ pub struct Decentralized<C> {
     summary_offsets: Vec<usize>,
     /// Union of the parts' joints, in part order.
     joints: Vec<usize>,
+    /// The fused sampled step, if every part qualifies (type docs).
+    fused: Option<FusedStep>,
 }
 
 impl<C: JointController> Decentralized<C> {
@@ -99,13 +123,34 @@ impl<C: JointController> Decentralized<C> {
             state_offsets.push(s);
             summary_offsets.push(n);
         }
-        Ok(Self {
+        let mut c = Self {
             dof,
             parts,
             state_offsets,
             summary_offsets,
             joints,
-        })
+            fused: None,
+        };
+        c.set_fused(true);
+        Ok(c)
+    }
+
+    /// Use the fused step where the parts allow it (`true`, the default), or
+    /// always run the parts one by one (`false`). Both give the same bits.
+    pub fn set_fused(&mut self, allowed: bool) {
+        self.fused = if allowed {
+            let parts: Option<Vec<FusedPart<'_>>> =
+                self.parts.iter().map(JointController::fused_part).collect();
+            parts.and_then(|p| FusedStep::new(self.dof, &p, &self.state_offsets))
+        } else {
+            None
+        };
+    }
+
+    /// Whether `evaluate_and_step` takes the fused step (type docs), where
+    /// the vector kernels run and the inputs are in range.
+    pub fn is_fused(&self) -> bool {
+        self.fused.is_some()
     }
 
     /// The sub-controllers, in order.
@@ -113,7 +158,10 @@ impl<C: JointController> Decentralized<C> {
         &self.parts
     }
     /// Mutable access to the sub-controllers (e.g. to evaluate one alone).
+    /// This turns the fused step off, since the parts may be changed;
+    /// [`set_fused`](Self::set_fused)`(true)` builds it again from them.
     pub fn parts_mut(&mut self) -> &mut [C] {
+        self.fused = None;
         &mut self.parts
     }
     /// Where part `i`'s state lives in the flat state.
@@ -191,6 +239,11 @@ impl<C: JointController> Controller for Decentralized<C> {
         debug_assert_eq!(torque_out.len(), self.dof);
         debug_assert_eq!(state.len(), self.state_len());
         debug_assert_eq!(rate_scratch.len(), self.state_len());
+        if let Some(f) = &mut self.fused
+            && f.step(meas, reference, ts, state, torque_out)
+        {
+            return;
+        }
         torque_out.fill(0.0);
         for (i, part) in self.parts.iter_mut().enumerate() {
             let r = self.state_offsets[i]..self.state_offsets[i + 1];

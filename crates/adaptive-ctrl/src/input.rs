@@ -32,6 +32,15 @@ impl NetworkInput {
         }
     }
 
+    /// Where joint `i` (of `n_joints`) puts its four values in `x`, in the
+    /// order `q_d`, `qd_d`, `qdd_d`, `sgn(qd)` ([`NetworkInput::Paper`]; the
+    /// layout [`build`](Self::build) writes).
+    pub(crate) fn slots(&self, n_joints: usize, i: usize) -> [usize; 4] {
+        match self {
+            NetworkInput::Paper => [i, n_joints + i, 2 * n_joints + i, 3 * n_joints + i],
+        }
+    }
+
     /// Write `x` for the joints `joints` (indices into the full-dof vectors of
     /// `meas` and `reference`) into `out` (length
     /// [`n_inputs`](Self::n_inputs)`(joints.len())`). Does not allocate.

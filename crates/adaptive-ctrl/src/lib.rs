@@ -42,6 +42,7 @@ mod controller;
 mod decentralized;
 mod error;
 mod filtered;
+mod fused;
 mod input;
 mod nn;
 pub mod paper;
@@ -51,6 +52,7 @@ pub use controller::{AdaptiveSummary, Controller, Measurement, Reference, euler_
 pub use decentralized::{Decentralized, JointController};
 pub use error::CtrlError;
 pub use filtered::{filtered_error, filtered_error_scalar, sgn};
+pub use fused::FusedPart;
 pub use input::NetworkInput;
 pub use nn::{NetworkSpec, NnAdaptive};
 pub use sliding::{SlidingGainLaw, SwitchFn};

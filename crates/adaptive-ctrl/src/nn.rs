@@ -10,6 +10,7 @@ use crate::controller::{AdaptiveSummary, Controller, Measurement, Reference};
 use crate::decentralized::JointController;
 use crate::error::CtrlError;
 use crate::filtered::{filtered_error_scalar, sgn};
+use crate::fused::FusedPart;
 use crate::input::NetworkInput;
 use crate::sliding::{SlidingGainLaw, SwitchFn};
 
@@ -437,5 +438,21 @@ impl<B: Basis, L: LearningLaw> Controller for NnAdaptive<B, L> {
 impl<B: Basis, L: LearningLaw> JointController for NnAdaptive<B, L> {
     fn joints(&self) -> &[usize] {
         &self.joints
+    }
+
+    /// `Some` with a network whose basis is a [`rbf_net::SeparableGaussian`]
+    /// and whose law has a [`LearningLaw::scalar_leakage`] form (whether the
+    /// fused networks accept it is decided by [`rbf_net::FusedNets`]).
+    fn fused_part(&self) -> Option<FusedPart<'_>> {
+        let n = self.network.as_ref()?;
+        Some(FusedPart {
+            joints: &self.joints,
+            lambda: &self.lambda,
+            k: &self.k,
+            sliding: self.sliding.as_ref(),
+            basis: n.spec.basis.as_separable()?,
+            law: n.spec.law.scalar_leakage()?,
+            input: n.spec.input,
+        })
     }
 }

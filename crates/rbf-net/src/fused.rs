@@ -22,10 +22,11 @@
 //! of inputs that is a multiple of four (up to 16 per network, 32 in all),
 //! one or two outputs per network, and a law of the leakage family with a
 //! scalar rate ([`LearningLaw::scalar_leakage`](crate::LearningLaw::scalar_leakage)).
-//! At run time it needs AVX2 and FMA ([`vector_kernels`](crate::vector_kernels));
-//! on CPUs that also have AVX-512F and AVX-512VL the same code is compiled a
-//! second time to use their 32 vector registers (the operations stay 256-bit
-//! wide, so the bits are the same).
+//! At run time it needs AVX2 and FMA ([`vector_kernels`](crate::vector_kernels)).
+//! (A second compilation with AVX-512F/VL enabled, for their 32 vector
+//! registers, was measured and dropped: the compiler then clears and moves
+//! stack memory with 512-bit instructions, and its time varied from 94 to
+//! 153 ns per call on the paper's two networks, against a steady 100 ns.)
 
 use crate::basis::SeparableGaussian;
 use crate::fast::Group;
@@ -95,8 +96,6 @@ pub struct FusedNets {
     n_e: usize,
     /// One past the last weight in the state.
     w_end: usize,
-    /// The CPU has AVX-512F and AVX-512VL (the wide-register compilation).
-    wide: bool,
 }
 
 impl FusedNets {
@@ -114,7 +113,6 @@ impl FusedNets {
             n_x: 0,
             n_e: 0,
             w_end: 0,
-            wide: cpu_has_wide_registers(),
         };
         for net in nets {
             let b = net.basis;
@@ -198,45 +196,24 @@ impl FusedNets {
         #[cfg(target_arch = "x86_64")]
         if crate::kernels::vector_kernels() {
             // SAFETY: `vector_kernels` is true only on CPUs with AVX2 and
-            // FMA, and `wide` only on CPUs that also have AVX-512F and
-            // AVX-512VL; the slice lengths were checked above.
-            return unsafe {
-                if self.wide {
-                    avx::run_wide(self, x, e, ts, state, out)
-                } else {
-                    avx::run_avx2(self, x, e, ts, state, out)
-                }
-            };
+            // FMA; the slice lengths were checked above.
+            return unsafe { avx::run_avx2(self, x, e, ts, state, out) };
         }
         let _ = ts;
         false
     }
 }
 
-/// Whether this CPU has AVX-512F and AVX-512VL (and AVX2 and FMA).
-fn cpu_has_wide_registers() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx2")
-            && std::arch::is_x86_feature_detected!("fma")
-            && std::arch::is_x86_feature_detected!("avx512f")
-            && std::arch::is_x86_feature_detected!("avx512vl")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
-}
-
 #[cfg(target_arch = "x86_64")]
 mod avx {
-    //! The kernel, written once and compiled twice (AVX2 + FMA; and with
-    //! AVX-512F/VL enabled for their registers).
+    //! The kernel, compiled with AVX2 and FMA.
     use core::arch::x86_64::{
         __m256d, _mm256_add_pd, _mm256_blend_pd, _mm256_fmadd_pd, _mm256_loadu_pd, _mm256_mul_pd,
         _mm256_permute2f128_pd, _mm256_permute4x64_pd, _mm256_set1_pd, _mm256_setr_pd,
         _mm256_setzero_pd, _mm256_shuffle_pd, _mm256_storeu_pd,
     };
+
+    use core::mem::MaybeUninit;
 
     use super::{FusedNets, Leakage, MAX_GROUPS, NetPlan, TABLE};
     use crate::fast::avx2::{kernels_v, row_vecs};
@@ -259,31 +236,11 @@ mod avx {
         unsafe { run(p, x, e, ts, state, out) }
     }
 
-    /// The same code with AVX-512F and AVX-512VL enabled: the compiler may
-    /// use 32 vector registers (fewer spills); the operations are the same
-    /// 256-bit ones.
-    ///
-    /// # Safety
-    /// The CPU has AVX2, FMA, AVX-512F and AVX-512VL; slices as
-    /// [`run_avx2`].
-    #[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
-    pub(super) unsafe fn run_wide(
-        p: &FusedNets,
-        x: &[f64],
-        e: &[f64],
-        ts: f64,
-        state: &mut [f64],
-        out: &mut [f64],
-    ) -> bool {
-        // SAFETY: forwarded.
-        unsafe { run(p, x, e, ts, state, out) }
-    }
-
     /// The kernels (`A`, `B`) of every group first, then network by
     /// network the rows, rearranged in registers, and the weight pass.
     ///
     /// # Safety
-    /// As [`run_avx2`]; only inlined into it and [`run_wide`].
+    /// As [`run_avx2`]; only inlined into it.
     #[inline(always)]
     unsafe fn run(
         p: &FusedNets,
@@ -298,9 +255,11 @@ mod avx {
         // checked by `output_and_step`, and `FusedNets::new` guarantees the
         // plan's shapes (below).
         unsafe {
-            let zero = _mm256_setzero_pd();
-            let mut xs = [zero; MAX_GROUPS];
-            let mut ab = [(zero, zero); MAX_GROUPS];
+            // Not zero-initialized (that would be 48 vector stores a call):
+            // entries `0..groups.len()` are written below, and only those are
+            // read (`Kernels`).
+            let mut xs = [const { MaybeUninit::<__m256d>::uninit() }; MAX_GROUPS];
+            let mut ab = [const { MaybeUninit::<(__m256d, __m256d)>::uninit() }; MAX_GROUPS];
             let mut cached = [0u32; MAX_GROUPS];
             let mut ok = true;
             for (gi, g) in p.groups.iter().enumerate() {
@@ -310,8 +269,8 @@ mod avx {
                 let xv = _mm256_setr_pd(xg[0], xg[1], xg[2], xg[3]);
                 let (a, b, gate, c) = kernels_v(g, xv);
                 ok &= (gate | c) == 0b1111;
-                xs[gi] = xv;
-                ab[gi] = (a, b);
+                xs[gi].write(xv);
+                ab[gi].write((a, b));
                 cached[gi] = c;
             }
             if !ok {
@@ -349,9 +308,11 @@ mod avx {
     }
 
     /// What the first phase computed, per group of four inputs.
+    /// `xs` and `ab` are initialized for the groups `0..groups.len()` of the
+    /// plan, which are the only ones read.
     struct Kernels<'a> {
-        xs: &'a [__m256d; MAX_GROUPS],
-        ab: &'a [(__m256d, __m256d); MAX_GROUPS],
+        xs: &'a [MaybeUninit<__m256d>; MAX_GROUPS],
+        ab: &'a [MaybeUninit<(__m256d, __m256d)>; MAX_GROUPS],
         cached: &'a [u32; MAX_GROUPS],
         tables: &'a [f64],
     }
@@ -370,28 +331,33 @@ mod avx {
         }
     }
 
-    /// The three vectors of row `L` of group `gi` (input `4 gi + L`): the
-    /// cached row for `x = -1, 0, 1`, else `A B^j g_j` exactly as the basis
-    /// forms it.
+    /// The three vectors of row `L` of a group (input `4 gi + L`, `t` the
+    /// group's four tables, `xs`, `(a, b)` and `cached` its first-phase
+    /// results): the cached row for `x = -1, 0, 1`, else `A B^j g_j` exactly
+    /// as the basis forms it.
     #[inline(always)]
-    unsafe fn row<const L: usize>(k: &Kernels<'_>, gi: usize) -> [__m256d; 3] {
-        let t = &k.tables[(4 * gi + L) * TABLE..(4 * gi + L + 1) * TABLE];
-        // SAFETY: `t` holds TABLE = 48 values: g_j at 0..12, the cached rows
-        // at 12..48; value intrinsics otherwise.
+    unsafe fn row<const L: usize>(
+        t: &[f64; 4 * TABLE],
+        xs: __m256d,
+        (a, b): (__m256d, __m256d),
+        cached: u32,
+    ) -> [__m256d; 3] {
+        // SAFETY: input L's table is `t[L TABLE..(L + 1) TABLE]`: g_j at
+        // 0..12, the cached rows at 12..48; value intrinsics otherwise.
         unsafe {
-            if k.cached[gi] >> L & 1 != 0 {
+            let t = t.as_ptr().add(L * TABLE);
+            if cached >> L & 1 != 0 {
                 let mut xv = [0.0; 4];
-                _mm256_storeu_pd(xv.as_mut_ptr(), k.xs[gi]);
+                _mm256_storeu_pd(xv.as_mut_ptr(), xs);
                 // x is -1, 0 or 1 (either zero): rows -1, 0, 1.
-                let c = &t[12 + 12 * ((xv[L] + 1.0) as usize).min(2)..][..12];
+                let c = t.add(12 + 12 * ((xv[L] + 1.0) as usize).min(2));
                 [
-                    _mm256_loadu_pd(c.as_ptr()),
-                    _mm256_loadu_pd(c.as_ptr().add(4)),
-                    _mm256_loadu_pd(c.as_ptr().add(8)),
+                    _mm256_loadu_pd(c),
+                    _mm256_loadu_pd(c.add(4)),
+                    _mm256_loadu_pd(c.add(8)),
                 ]
             } else {
-                let (a, b) = k.ab[gi];
-                row_vecs::<3>(t.as_ptr(), lane::<L>(a), lane::<L>(b))
+                row_vecs::<3>(t, lane::<L>(a), lane::<L>(b))
             }
         }
     }
@@ -451,8 +417,9 @@ mod avx {
         state: &mut [f64],
         out: &mut [f64],
     ) {
-        let n = net.n_basis;
-        debug_assert_eq!(n, 44 * NG);
+        // A constant for the compiler (the plan has n_basis = 44 NG).
+        let n = 44 * NG;
+        debug_assert_eq!(n, net.n_basis);
         let e = &e[net.e_at..net.e_at + M];
         let out = &mut out[net.e_at..net.e_at + M];
         let w = &mut state[net.w_at..net.w_at + M * n];
@@ -478,11 +445,17 @@ mod avx {
             let mut acc = [[_mm256_setzero_pd(); 4]; M];
             for q in 0..NG {
                 let gi = net.g0 + q;
+                let t: &[f64; 4 * TABLE] = k.tables[4 * gi * TABLE..][..4 * TABLE]
+                    .try_into()
+                    .expect("FusedNets::new: four tables per group");
+                // SAFETY: `gi` is a group of the plan, written in the first
+                // phase (`Kernels`).
+                let (xs, ab, c) = (k.xs[gi].assume_init(), k.ab[gi].assume_init(), k.cached[gi]);
                 let rows = [
-                    row::<0>(k, gi),
-                    row::<1>(k, gi),
-                    row::<2>(k, gi),
-                    row::<3>(k, gi),
+                    row::<0>(t, xs, ab, c),
+                    row::<1>(t, xs, ab, c),
+                    row::<2>(t, xs, ab, c),
+                    row::<3>(t, xs, ab, c),
                 ];
                 for (i, &yv) in rearrange(&rows).iter().enumerate() {
                     // Chunk `ci` of four rows goes to accumulator `ci mod 4`.

@@ -1,0 +1,214 @@
+//! The fused sampled step of a [`Decentralized`](crate::Decentralized)
+//! controller: every part's errors, PD and sliding terms in plain code, and
+//! all their networks in one call of [`rbf_net::FusedNets`].
+//!
+//! A part offers itself through
+//! [`JointController::fused_part`](crate::JointController::fused_part)
+//! ([`NnAdaptive`](crate::NnAdaptive) does when its network qualifies, see
+//! [`rbf_net::FusedNets`]); if every part does, `Decentralized` builds a
+//! [`FusedStep`] and its `evaluate_and_step` runs it. The step performs the
+//! operations of the parts' own `evaluate_and_step` in the same order, so it
+//! gives the same bits (tested), and falls back to them, having changed
+//! nothing in the state, whenever the fused networks decline (vector kernels
+//! off, an input outside the fast path's range).
+
+use rbf_net::{FusedNet, FusedNets, ScalarLeakage, SeparableGaussian};
+
+use crate::controller::{Measurement, Reference};
+use crate::filtered::{filtered_error_scalar, sgn};
+use crate::input::NetworkInput;
+use crate::sliding::{SlidingGainLaw, SwitchFn};
+
+/// A part of a [`Decentralized`](crate::Decentralized) controller described
+/// for the fused step: the composite law of [`NnAdaptive`](crate::NnAdaptive)
+/// with a network, whose state is its weights (`n_basis x joints.len()`,
+/// column-major) followed by `eps_hat` if it has a sliding law.
+#[derive(Debug, Clone, Copy)]
+pub struct FusedPart<'a> {
+    /// The joints it drives.
+    pub joints: &'a [usize],
+    /// `Lambda` (one entry per joint).
+    pub lambda: &'a [f64],
+    /// `K` (one entry per joint).
+    pub k: &'a [f64],
+    /// The sliding gain law, if any.
+    pub sliding: Option<&'a SlidingGainLaw>,
+    /// The network's basis.
+    pub basis: &'a SeparableGaussian,
+    /// The network's law.
+    pub law: ScalarLeakage,
+    /// How the network input is built.
+    pub input: NetworkInput,
+}
+
+/// One joint's share of the fused step (all parts' joints in one list, part
+/// by part, each part's in its own order).
+#[derive(Debug, Clone, Copy)]
+struct JointPlan {
+    /// The joint.
+    j: usize,
+    lambda: f64,
+    k: f64,
+    /// Its part.
+    part: usize,
+    /// Its filtered error and network output in `e_f` and `r`.
+    e_at: usize,
+    /// Where its `q_d`, `qd_d`, `qdd_d`, `sgn(qd)` go in `x`.
+    slots: [usize; 4],
+}
+
+/// One part's sliding law and where its `eps_hat` is in the whole state.
+#[derive(Debug, Clone)]
+struct SlidingPlan {
+    law: SlidingGainLaw,
+    eps_at: usize,
+}
+
+/// The fused sampled step of a whole decentralized controller (module docs).
+#[derive(Debug, Clone)]
+pub(crate) struct FusedStep {
+    nets: FusedNets,
+    joints: Vec<JointPlan>,
+    /// Per part.
+    sliding: Vec<Option<SlidingPlan>>,
+    /// Every joint of the robot is driven by a part (no zeroing needed).
+    covers_all: bool,
+    /// Scratch: every part's network input, filtered error, network output
+    /// and (per part) `|e_f|_1` and `eps_hat`.
+    x: Vec<f64>,
+    e_f: Vec<f64>,
+    r: Vec<f64>,
+    l1: Vec<f64>,
+    eps: Vec<f64>,
+}
+
+impl FusedStep {
+    /// The plan for parts `parts` of a `dof`-joint controller whose states
+    /// start at `state_at` in the whole state, or `None` if the networks do
+    /// not qualify.
+    pub(crate) fn new(dof: usize, parts: &[FusedPart<'_>], state_at: &[usize]) -> Option<Self> {
+        let mut nets = Vec::with_capacity(parts.len());
+        let mut joints = Vec::new();
+        let mut sliding = Vec::with_capacity(parts.len());
+        let (mut x_at, mut e_at) = (0, 0);
+        for (part, (p, &at)) in parts.iter().zip(state_at).enumerate() {
+            let m = p.joints.len();
+            if p.lambda.len() != m || p.k.len() != m || p.input != NetworkInput::Paper {
+                return None;
+            }
+            let n_basis = rbf_net::Basis::n_basis(p.basis);
+            nets.push(FusedNet {
+                basis: p.basis,
+                law: p.law,
+                n_outputs: m,
+                weights_at: at,
+            });
+            for (i, ((&j, &lambda), &k)) in p.joints.iter().zip(p.lambda).zip(p.k).enumerate() {
+                joints.push(JointPlan {
+                    j,
+                    lambda,
+                    k,
+                    part,
+                    e_at: e_at + i,
+                    slots: p.input.slots(m, i).map(|s| x_at + s),
+                });
+            }
+            sliding.push(p.sliding.map(|law| SlidingPlan {
+                law: *law,
+                eps_at: at + n_basis * m,
+            }));
+            x_at += p.input.n_inputs(m);
+            e_at += m;
+        }
+        let nets = FusedNets::new(&nets)?;
+        if nets.n_inputs() != x_at || nets.n_outputs() != e_at {
+            return None;
+        }
+        let mut covered = vec![false; dof];
+        for jp in &joints {
+            *covered.get_mut(jp.j)? = true;
+        }
+        Some(FusedStep {
+            nets,
+            covers_all: covered.iter().all(|&c| c),
+            joints,
+            x: vec![0.0; x_at],
+            e_f: vec![0.0; e_at],
+            r: vec![0.0; e_at],
+            l1: vec![0.0; parts.len()],
+            eps: vec![0.0; parts.len()],
+            sliding,
+        })
+    }
+
+    /// The sampled step of every part (torque into `torque_out`, the state
+    /// stepped), exactly as `Decentralized` running the parts'
+    /// `evaluate_and_step` would. Returns `false`, with `state` untouched,
+    /// if the fused networks declined; the caller then runs the parts.
+    #[inline]
+    pub(crate) fn step(
+        &mut self,
+        meas: Measurement<'_>,
+        reference: Reference<'_>,
+        ts: f64,
+        state: &mut [f64],
+        torque_out: &mut [f64],
+    ) -> bool {
+        if !self.covers_all {
+            torque_out.fill(0.0);
+        }
+        // Local slices: the compiler then knows the stores below do not
+        // change them (no reloads of the vectors' pointers and lengths).
+        let (x, e_f, r, l1, eps) = (
+            &mut self.x[..],
+            &mut self.e_f[..],
+            &mut self.r[..],
+            &mut self.l1[..],
+            &mut self.eps[..],
+        );
+        // Errors and PD (`NnAdaptive::errors_and_pd`), network inputs
+        // (`NetworkInput::build`).
+        l1.fill(0.0);
+        for jp in &self.joints {
+            let j = jp.j;
+            let e = meas.q[j] - reference.q[j];
+            let edot = meas.qd[j] - reference.qd[j];
+            let ef = filtered_error_scalar(e, edot, jp.lambda);
+            e_f[jp.e_at] = ef;
+            l1[jp.part] += ef.abs();
+            torque_out[j] = -jp.k * ef;
+            let [sq, sqd, sqdd, ssgn] = jp.slots;
+            x[sq] = reference.q[j];
+            x[sqd] = reference.qd[j];
+            x[sqdd] = reference.qdd[j];
+            x[ssgn] = sgn(meas.qd[j]);
+        }
+        // Every network: output, weights stepped.
+        if !self.nets.output_and_step(x, e_f, ts, state, r) {
+            return false;
+        }
+        // Network and sliding torques (`NnAdaptive::evaluate_and_step`),
+        // then eps_hat, with the value it had on entry.
+        for (eps, s) in eps.iter_mut().zip(&self.sliding) {
+            *eps = s.as_ref().map_or(0.0, |s| state[s.eps_at]);
+        }
+        for jp in &self.joints {
+            let j = jp.j;
+            torque_out[j] -= r[jp.e_at];
+            if let Some(s) = &self.sliding[jp.part] {
+                let ef = e_f[jp.e_at];
+                let switch = match s.law.switch() {
+                    SwitchFn::Sign => sgn(ef),
+                    other => other.eval(ef),
+                };
+                torque_out[j] -= eps[jp.part] * switch;
+            }
+        }
+        for ((s, &l1), &eps_hat) in self.sliding.iter().zip(&*l1).zip(&*eps) {
+            if let Some(s) = s {
+                state[s.eps_at] = eps_hat + ts * s.law.rate(l1, eps_hat);
+            }
+        }
+        true
+    }
+}
