@@ -49,8 +49,9 @@ struct JointPlan {
     j: usize,
     lambda: f64,
     k: f64,
-    /// Its part.
+    /// Its part, and whether it is the part's first joint.
     part: usize,
+    first: bool,
     /// Its filtered error and network output in `e_f` and `r`.
     e_at: usize,
     /// Where its `q_d`, `qd_d`, `qdd_d`, `sgn(qd)` go in `x`.
@@ -109,6 +110,7 @@ impl FusedStep {
                     lambda,
                     k,
                     part,
+                    first: i == 0,
                     e_at: e_at + i,
                     slots: p.input.slots(m, i).map(|s| x_at + s),
                 });
@@ -168,14 +170,15 @@ impl FusedStep {
         );
         // Errors and PD (`NnAdaptive::errors_and_pd`), network inputs
         // (`NetworkInput::build`).
-        l1.fill(0.0);
         for jp in &self.joints {
             let j = jp.j;
             let e = meas.q[j] - reference.q[j];
             let edot = meas.qd[j] - reference.qd[j];
             let ef = filtered_error_scalar(e, edot, jp.lambda);
             e_f[jp.e_at] = ef;
-            l1[jp.part] += ef.abs();
+            // `0.0 + |e_f|` for the part's first joint, as the parts sum.
+            let sum = if jp.first { 0.0 } else { l1[jp.part] };
+            l1[jp.part] = sum + ef.abs();
             torque_out[j] = -jp.k * ef;
             let [sq, sqd, sqdd, ssgn] = jp.slots;
             x[sq] = reference.q[j];

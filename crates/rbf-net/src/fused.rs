@@ -263,10 +263,14 @@ mod avx {
             let mut cached = [0u32; MAX_GROUPS];
             let mut ok = true;
             for (gi, g) in p.groups.iter().enumerate() {
-                // Built from scalars: the caller usually just stored them one
-                // by one, and a 256-bit load would stall on forwarding.
+                // Four scalar loads: the caller has usually just stored the
+                // inputs one by one, and a 256-bit load of four separate
+                // stores cannot be forwarded from the store buffer (it waits
+                // until they reach the cache). The compiler merges plain
+                // loads into one vector load; volatile ones it keeps apart.
                 let xg = &x[4 * gi..4 * gi + 4];
-                let xv = _mm256_setr_pd(xg[0], xg[1], xg[2], xg[3]);
+                let ld = |l: usize| core::ptr::read_volatile(&xg[l]);
+                let xv = _mm256_setr_pd(ld(0), ld(1), ld(2), ld(3));
                 let (a, b, gate, c) = kernels_v(g, xv);
                 ok &= (gate | c) == 0b1111;
                 xs[gi].write(xv);
@@ -376,32 +380,35 @@ mod avx {
         unsafe { _mm256_shuffle_pd::<0b0101>(_mm256_permute2f128_pd::<0x21>(a, b), b) }
     }
 
-    /// The eleven vectors `Y[4c..4c + 4]` of four consecutive rows of eleven
-    /// (`r[l]`: row `l` as three vectors, the last one's fourth lane
-    /// unused): rows start at lanes 0, 3, 2 and 1 of vectors 0, 2, 5 and 8.
+    /// One vector `yv = Y[4c..4c + 4]` of the weight pass (`crate::step`'s
+    /// `pass`): for every column `j`, accumulator `acc[j][L]` takes `t yv`
+    /// by a fused multiply-add (`t` the four weights at `wp + j n + off`),
+    /// and the weights are replaced by their step.
     #[inline(always)]
-    unsafe fn rearrange(r: &[[__m256d; 3]; 4]) -> [__m256d; 11] {
-        // SAFETY: value intrinsics (caller's target features).
+    #[allow(clippy::too_many_arguments)]
+    unsafe fn chunk<const M: usize, const LEAK: bool, const L: usize>(
+        yv: __m256d,
+        wp: *mut f64,
+        n: usize,
+        off: usize,
+        av: __m256d,
+        bv: &[__m256d; M],
+        acc: &mut [[__m256d; 4]; M],
+    ) {
+        // SAFETY: value intrinsics; the caller vouches for the four weights
+        // at `wp + j n + off` of every column `j < M`.
         unsafe {
-            [
-                r[0][0],
-                r[0][1],
-                // [r0_8, r0_9, r0_10, r1_0]
-                _mm256_blend_pd::<0b1000>(r[0][2], _mm256_permute4x64_pd::<0x00>(r[1][0])),
-                shift1(r[1][0], r[1][1]),
-                shift1(r[1][1], r[1][2]),
-                // [r1_9, r1_10, r2_0, r2_1]
-                _mm256_permute2f128_pd::<0x20>(
-                    _mm256_permute4x64_pd::<0b00_00_10_01>(r[1][2]),
-                    r[2][0],
-                ),
-                _mm256_permute2f128_pd::<0x21>(r[2][0], r[2][1]),
-                _mm256_permute2f128_pd::<0x21>(r[2][1], r[2][2]),
-                // [r2_10, r3_0, r3_1, r3_2]
-                shift3(_mm256_permute4x64_pd::<0b10_00_00_00>(r[2][2]), r[3][0]),
-                shift3(r[3][0], r[3][1]),
-                shift3(r[3][1], r[3][2]),
-            ]
+            for (j, (s, &b)) in acc.iter_mut().zip(bv).enumerate() {
+                let tp = wp.add(j * n + off);
+                let tv = _mm256_loadu_pd(tp);
+                s[L] = _mm256_fmadd_pd(tv, yv, s[L]);
+                let new = if LEAK {
+                    _mm256_fmadd_pd(av, tv, _mm256_mul_pd(b, yv))
+                } else {
+                    _mm256_fmadd_pd(b, yv, tv)
+                };
+                _mm256_storeu_pd(tp, new);
+            }
         }
     }
 
@@ -442,6 +449,11 @@ mod avx {
                 *b = _mm256_set1_pd(g * ej);
             }
             let wp = w.as_mut_ptr();
+            // Chunk `ci` (`Y[4 ci..4 ci + 4]`) goes to accumulator `ci mod 4`.
+            // A group holds chunks `11 q .. 11 q + 11` and `11 = 3 mod 4`, so
+            // `acc` is kept rotated: `acc[j][l]` is accumulator
+            // `(3 q + l) mod 4` of column `j` while group `q` runs, and its
+            // chunk `i` goes to `acc[j][i mod 4]` (constant indices).
             let mut acc = [[_mm256_setzero_pd(); 4]; M];
             for q in 0..NG {
                 let gi = net.g0 + q;
@@ -451,26 +463,49 @@ mod avx {
                 // SAFETY: `gi` is a group of the plan, written in the first
                 // phase (`Kernels`).
                 let (xs, ab, c) = (k.xs[gi].assume_init(), k.ab[gi].assume_init(), k.cached[gi]);
-                let rows = [
-                    row::<0>(t, xs, ab, c),
-                    row::<1>(t, xs, ab, c),
-                    row::<2>(t, xs, ab, c),
-                    row::<3>(t, xs, ab, c),
-                ];
-                for (i, &yv) in rearrange(&rows).iter().enumerate() {
-                    // Chunk `ci` of four rows goes to accumulator `ci mod 4`.
-                    let ci = 11 * q + i;
-                    for (j, s) in acc.iter_mut().enumerate() {
-                        let tp = wp.add(j * n + 4 * ci);
-                        let tv = _mm256_loadu_pd(tp);
-                        s[ci % 4] = _mm256_fmadd_pd(tv, yv, s[ci % 4]);
-                        let new = if LEAK {
-                            _mm256_fmadd_pd(av, tv, _mm256_mul_pd(bv[j], yv))
-                        } else {
-                            _mm256_fmadd_pd(bv[j], yv, tv)
-                        };
-                        _mm256_storeu_pd(tp, new);
-                    }
+                let o = 44 * q;
+                // The rows start at lanes 0, 3, 2 and 1 of chunks 0, 2, 5
+                // and 8; each is consumed as soon as its chunks are formed
+                // (fewer live registers). Rows are three vectors, the last
+                // one's fourth lane unused.
+                let r0 = row::<0>(t, xs, ab, c);
+                chunk::<M, LEAK, 0>(r0[0], wp, n, o, av, &bv, &mut acc);
+                chunk::<M, LEAK, 1>(r0[1], wp, n, o + 4, av, &bv, &mut acc);
+                let r1 = row::<1>(t, xs, ab, c);
+                // [r0_8, r0_9, r0_10, r1_0]
+                let y = _mm256_blend_pd::<0b1000>(r0[2], _mm256_permute4x64_pd::<0x00>(r1[0]));
+                chunk::<M, LEAK, 2>(y, wp, n, o + 8, av, &bv, &mut acc);
+                chunk::<M, LEAK, 3>(shift1(r1[0], r1[1]), wp, n, o + 12, av, &bv, &mut acc);
+                chunk::<M, LEAK, 0>(shift1(r1[1], r1[2]), wp, n, o + 16, av, &bv, &mut acc);
+                let r2 = row::<2>(t, xs, ab, c);
+                // [r1_9, r1_10, r2_0, r2_1]
+                let y = _mm256_permute2f128_pd::<0x20>(
+                    _mm256_permute4x64_pd::<0b00_00_10_01>(r1[2]),
+                    r2[0],
+                );
+                chunk::<M, LEAK, 1>(y, wp, n, o + 20, av, &bv, &mut acc);
+                let y = _mm256_permute2f128_pd::<0x21>(r2[0], r2[1]);
+                chunk::<M, LEAK, 2>(y, wp, n, o + 24, av, &bv, &mut acc);
+                let y = _mm256_permute2f128_pd::<0x21>(r2[1], r2[2]);
+                chunk::<M, LEAK, 3>(y, wp, n, o + 28, av, &bv, &mut acc);
+                let r3 = row::<3>(t, xs, ab, c);
+                // [r2_10, r3_0, r3_1, r3_2]
+                let y = shift3(_mm256_permute4x64_pd::<0b10_00_00_00>(r2[2]), r3[0]);
+                chunk::<M, LEAK, 0>(y, wp, n, o + 32, av, &bv, &mut acc);
+                chunk::<M, LEAK, 1>(shift3(r3[0], r3[1]), wp, n, o + 36, av, &bv, &mut acc);
+                chunk::<M, LEAK, 2>(shift3(r3[1], r3[2]), wp, n, o + 40, av, &bv, &mut acc);
+                // Next group: its chunk 0 is chunk `11 (q + 1)`.
+                for s in acc.iter_mut() {
+                    *s = [s[3], s[0], s[1], s[2]];
+                }
+            }
+            // Back to `acc[j][m]` = accumulator `m`: after `NG` groups,
+            // `acc[j][l]` is accumulator `(3 NG + l) mod 4`.
+            let base = (3 * NG) % 4;
+            for s in acc.iter_mut() {
+                let r = *s;
+                for (m, sm) in s.iter_mut().enumerate() {
+                    *sm = r[(m + 4 - base) % 4];
                 }
             }
             for (o, s) in out.iter_mut().zip(&acc) {
