@@ -23,10 +23,14 @@
 //! one or two outputs per network, and a law of the leakage family with a
 //! scalar rate ([`LearningLaw::scalar_leakage`](crate::LearningLaw::scalar_leakage)).
 //! At run time it needs AVX2 and FMA ([`vector_kernels`](crate::vector_kernels)).
-//! (A second compilation with AVX-512F/VL enabled, for their 32 vector
-//! registers, was measured and dropped: the compiler then clears and moves
-//! stack memory with 512-bit instructions, and its time varied from 94 to
-//! 153 ns per call on the paper's two networks, against a steady 100 ns.)
+//! On CPUs that also have AVX-512F and AVX-512VL the same code runs in a
+//! second compilation that enables them, for their 32 vector registers
+//! (fewer spills; about 10% faster on the paper's controller step). Its
+//! operations stay 256-bit wide, so the bits are the same (tested). Keep
+//! the kernel free of large zero-initialized arrays: with AVX-512 enabled
+//! the compiler clears them with 512-bit stores, which made the time vary
+//! from 94 to 153 ns in an earlier version (`objdump -d` of `run_wide`
+//! should show no `zmm`).
 
 use crate::basis::SeparableGaussian;
 use crate::fast::Group;
@@ -96,6 +100,8 @@ pub struct FusedNets {
     n_e: usize,
     /// One past the last weight in the state.
     w_end: usize,
+    /// Run the compilation with AVX-512F/VL enabled (module docs).
+    wide: bool,
 }
 
 impl FusedNets {
@@ -113,6 +119,7 @@ impl FusedNets {
             n_x: 0,
             n_e: 0,
             w_end: 0,
+            wide: cpu_has_wide_registers(),
         };
         for net in nets {
             let b = net.basis;
@@ -157,6 +164,13 @@ impl FusedNets {
         Some(plan)
     }
 
+    /// Whether the compilation with AVX-512F and AVX-512VL enabled may run
+    /// (the default: where the CPU has them) or only the AVX2 + FMA one. Both
+    /// give the same bits; this is for comparing them.
+    pub fn set_wide_registers(&mut self, allowed: bool) {
+        self.wide = allowed && cpu_has_wide_registers();
+    }
+
     /// Total number of inputs (the length of `x`).
     pub fn n_inputs(&self) -> usize {
         self.n_x
@@ -196,17 +210,40 @@ impl FusedNets {
         #[cfg(target_arch = "x86_64")]
         if crate::kernels::vector_kernels() {
             // SAFETY: `vector_kernels` is true only on CPUs with AVX2 and
-            // FMA; the slice lengths were checked above.
-            return unsafe { avx::run_avx2(self, x, e, ts, state, out) };
+            // FMA, and `wide` only on CPUs that also have AVX-512F and
+            // AVX-512VL; the slice lengths were checked above.
+            return unsafe {
+                if self.wide {
+                    avx::run_wide(self, x, e, ts, state, out)
+                } else {
+                    avx::run_avx2(self, x, e, ts, state, out)
+                }
+            };
         }
         let _ = ts;
         false
     }
 }
 
+/// Whether this CPU has AVX-512F and AVX-512VL (and AVX2 and FMA).
+fn cpu_has_wide_registers() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("fma")
+            && std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx512vl")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
 #[cfg(target_arch = "x86_64")]
 mod avx {
-    //! The kernel, compiled with AVX2 and FMA.
+    //! The kernel, written once and compiled twice: with AVX2 + FMA, and
+    //! with AVX-512F/VL enabled as well (for their registers).
     use core::arch::x86_64::{
         __m256d, _mm256_add_pd, _mm256_blend_pd, _mm256_fmadd_pd, _mm256_loadu_pd, _mm256_mul_pd,
         _mm256_permute2f128_pd, _mm256_permute4x64_pd, _mm256_set1_pd, _mm256_setr_pd,
@@ -236,11 +273,31 @@ mod avx {
         unsafe { run(p, x, e, ts, state, out) }
     }
 
+    /// The same code with AVX-512F and AVX-512VL enabled: the compiler may
+    /// use 32 vector registers (fewer spills); the operations are the same
+    /// 256-bit ones, so the bits are the same.
+    ///
+    /// # Safety
+    /// The CPU has AVX2, FMA, AVX-512F and AVX-512VL; slices as
+    /// [`run_avx2`].
+    #[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
+    pub(super) unsafe fn run_wide(
+        p: &FusedNets,
+        x: &[f64],
+        e: &[f64],
+        ts: f64,
+        state: &mut [f64],
+        out: &mut [f64],
+    ) -> bool {
+        // SAFETY: forwarded.
+        unsafe { run(p, x, e, ts, state, out) }
+    }
+
     /// The kernels (`A`, `B`) of every group first, then network by
     /// network the rows, rearranged in registers, and the weight pass.
     ///
     /// # Safety
-    /// As [`run_avx2`]; only inlined into it.
+    /// As [`run_avx2`]; only inlined into it and [`run_wide`].
     #[inline(always)]
     unsafe fn run(
         p: &FusedNets,

@@ -6,7 +6,9 @@
 //! anywhere in the fast path's range and the cached values -1, 0, 1 and -0.
 //! When it declines (an input out of range or not finite, wrong lengths, the
 //! vector kernels off) it returns `false` and touches nothing; and its
-//! constructor declines every configuration it does not cover.
+//! constructor declines every configuration it does not cover. Both of its
+//! compilations (AVX2 + FMA, and with the AVX-512F/VL registers) are
+//! checked.
 
 use faer::MatMut;
 use proptest::prelude::*;
@@ -128,16 +130,29 @@ fn compare(nets: &[Net], x: &[f64], e: &[f64], ts: f64, seed: f64) -> bool {
     let n_out: usize = nets.iter().map(|n| n.m).sum();
     let (mut s_gen, mut o_gen) = (state0.clone(), vec![0.0; n_out]);
     general(nets, x, e, ts, &mut s_gen, &mut o_gen);
-    let (mut s_fused, mut o_fused) = (state0.clone(), vec![7.0; n_out]);
-    let ran = plan.output_and_step(x, e, ts, &mut s_fused, &mut o_fused);
-    if ran {
-        assert_eq!(bits(&o_fused), bits(&o_gen), "outputs");
-        assert_eq!(bits(&s_fused), bits(&s_gen), "stepped weights");
-    } else {
-        assert_eq!(bits(&s_fused), bits(&state0), "declined, state untouched");
-        assert!(o_fused.iter().all(|&o| o == 7.0), "declined, out untouched");
+    // Both compilations: with the AVX-512F/VL registers where the CPU has
+    // them (the default), and AVX2 + FMA only.
+    let mut runs = Vec::new();
+    for wide in [true, false] {
+        let mut plan = plan.clone();
+        plan.set_wide_registers(wide);
+        let (mut s_fused, mut o_fused) = (state0.clone(), vec![7.0; n_out]);
+        let ran = plan.output_and_step(x, e, ts, &mut s_fused, &mut o_fused);
+        if ran {
+            assert_eq!(bits(&o_fused), bits(&o_gen), "outputs (wide: {wide})");
+            assert_eq!(
+                bits(&s_fused),
+                bits(&s_gen),
+                "stepped weights (wide: {wide})"
+            );
+        } else {
+            assert_eq!(bits(&s_fused), bits(&state0), "declined, state untouched");
+            assert!(o_fused.iter().all(|&o| o == 7.0), "declined, out untouched");
+        }
+        runs.push(ran);
     }
-    ran
+    assert_eq!(runs[0], runs[1], "both compilations run or decline alike");
+    runs[0]
 }
 
 /// Whether this CPU runs the vector kernels (the fused path needs them).
