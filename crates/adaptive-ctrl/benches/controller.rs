@@ -5,7 +5,9 @@
 //! adaptive states. Run-time dispatched (`AnyBasis`/`AnyLaw`) and statically
 //! typed variants. Target: <= 100 ns median. The `*_sampled_step_*` benches
 //! time `evaluate_and_step` instead (what the sampled-data loop calls): the
-//! same work plus the forward-Euler update of the 222 states, fused.
+//! same work plus the forward-Euler update of the 222 states, fused (and
+//! through `Decentralized`'s fused step, all networks in one
+//! `rbf_net::FusedNets` call; `paper_sampled_step_unfused` has it off).
 //!
 //! `cargo bench -p adaptive-ctrl --bench controller -- --warm-up-time 1 --measurement-time 3`
 
@@ -198,6 +200,11 @@ fn benches(c: &mut Criterion) {
         paper::controller(PaperVariant::Nn).unwrap(),
     );
     bench_step(c, "paper_step_static", paper::controller_static().unwrap());
+    // The same controller with the fused step off (the parts one by one),
+    // to compare in one run.
+    let mut parts = paper::controller(PaperVariant::Nn).unwrap();
+    parts.set_fused(false);
+    bench_step(c, "paper_step_unfused", parts);
     bench_step(
         c,
         "pd_smc_step_any",

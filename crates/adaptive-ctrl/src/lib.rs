@@ -23,7 +23,9 @@
 //!   dispatch; [`rbf_net::AnyBasis`] / [`rbf_net::AnyLaw`] for run-time
 //!   choice); without network and sliding law it is plain PD;
 //! - [`Decentralized`]: sub-controllers on disjoint joint sets as one
-//!   controller (the paper's NN1 + NN2);
+//!   controller (the paper's NN1 + NN2); where every part offers a
+//!   [`FusedPart`], its sampled step runs all networks in one
+//!   [`rbf_net::FusedNets`] call, with the same bits as part by part;
 //! - [`paper`]: the paper's controller and its baselines, with the gains of
 //!   PAPER_SCENARIO.md.
 //!

@@ -25,7 +25,10 @@
 //! FMA (detected at run time) the kernels of four inputs share a vector and
 //! rows are formed four Gaussians at a time, and the weight passes (output,
 //! output + rate, output + Euler step) run on AVX2 + FMA lanes, two output
-//! columns at a time. Every variant performs the same
+//! columns at a time. [`FusedNets`] does the basis rows, outputs and Euler
+//! steps of several networks in one call with the rows kept in registers
+//! (a sampled controller's hot path; `Y` written and read back through
+//! memory cannot be forwarded from the store buffer). Every variant performs the same
 //! IEEE operations as its portable twin (fused multiply-adds through
 //! `f64::mul_add`), so results are bit-identical across CPUs (tested;
 //! [`set_vector_kernels`] turns the vector kernels off, to compare). The
