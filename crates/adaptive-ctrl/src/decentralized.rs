@@ -53,7 +53,7 @@ impl<C: JointController + ?Sized> JointController for Box<C> {
 /// If every part offers a [`FusedPart`] (the paper's two networks do) and
 /// their networks fit [`rbf_net::FusedNets`], `evaluate_and_step` runs all
 /// of them in one fused call instead of part by part: the same operations in
-/// the same order, so the same bits, about a third faster (see
+/// the same order, so the same bits, about a quarter faster (see
 /// `docs/performance.md`). Where the fused networks decline (vector kernels
 /// off, an input outside the fast path's range) the step runs part by part.
 /// [`set_fused`](Self::set_fused) turns it off and on, to compare.

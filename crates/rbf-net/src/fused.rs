@@ -159,7 +159,7 @@ impl FusedNets {
             plan.groups.extend_from_slice(b.lane_groups());
             plan.n_x += n_in;
             plan.n_e += m;
-            plan.w_end = net.weights_at + n_basis * m;
+            plan.w_end = net.weights_at.checked_add(n_basis * m)?;
         }
         Some(plan)
     }
