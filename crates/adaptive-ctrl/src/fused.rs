@@ -42,7 +42,8 @@ pub struct FusedPart<'a> {
 }
 
 /// One joint's share of the fused step (all parts' joints in one list, part
-/// by part, each part's in its own order).
+/// by part, each part's in its own order; joint `i` of the list has its
+/// filtered error and network output at `e_f[i]` and `r[i]`).
 #[derive(Debug, Clone, Copy)]
 struct JointPlan {
     /// The joint.
@@ -52,8 +53,8 @@ struct JointPlan {
     /// Its part, and whether it is the part's first joint.
     part: usize,
     first: bool,
-    /// Its filtered error and network output in `e_f` and `r`.
-    e_at: usize,
+    /// Its part's switching function, if the part has a sliding law.
+    switch: Option<SwitchFn>,
     /// Where its `q_d`, `qd_d`, `qdd_d`, `sgn(qd)` go in `x`.
     slots: [usize; 4],
 }
@@ -111,7 +112,7 @@ impl FusedStep {
                     k,
                     part,
                     first: i == 0,
-                    e_at: e_at + i,
+                    switch: p.sliding.map(SlidingGainLaw::switch),
                     slots: p.input.slots(m, i).map(|s| x_at + s),
                 });
             }
@@ -170,12 +171,12 @@ impl FusedStep {
         );
         // Errors and PD (`NnAdaptive::errors_and_pd`), network inputs
         // (`NetworkInput::build`).
-        for jp in &self.joints {
+        for (jp, ef_out) in self.joints.iter().zip(e_f.iter_mut()) {
             let j = jp.j;
             let e = meas.q[j] - reference.q[j];
             let edot = meas.qd[j] - reference.qd[j];
             let ef = filtered_error_scalar(e, edot, jp.lambda);
-            e_f[jp.e_at] = ef;
+            *ef_out = ef;
             // `0.0 + |e_f|` for the part's first joint, as the parts sum.
             let sum = if jp.first { 0.0 } else { l1[jp.part] };
             l1[jp.part] = sum + ef.abs();
@@ -195,16 +196,15 @@ impl FusedStep {
         for (eps, s) in eps.iter_mut().zip(&self.sliding) {
             *eps = s.as_ref().map_or(0.0, |s| state[s.eps_at]);
         }
-        for jp in &self.joints {
+        for ((jp, &r), &ef) in self.joints.iter().zip(&*r).zip(&*e_f) {
             let j = jp.j;
-            torque_out[j] -= r[jp.e_at];
-            if let Some(s) = &self.sliding[jp.part] {
-                let ef = e_f[jp.e_at];
-                let switch = match s.law.switch() {
+            torque_out[j] -= r;
+            if let Some(switch) = jp.switch {
+                let sw = match switch {
                     SwitchFn::Sign => sgn(ef),
                     other => other.eval(ef),
                 };
-                torque_out[j] -= eps[jp.part] * switch;
+                torque_out[j] -= eps[jp.part] * sw;
             }
         }
         for ((s, &l1), &eps_hat) in self.sliding.iter().zip(&*l1).zip(&*eps) {
