@@ -3,9 +3,10 @@
 //! stepped state of the parts run one by one (`set_fused(false)`), sample
 //! after sample: for the paper's `nn` and `nn-plain` controllers, for other
 //! leakage laws (sigma-modification, gradient), parts with and without the
-//! sliding term, boundary-layer switches (saturation, tanh), a joint that no part drives, and
-//! references outside the fused kernel's range (where it declines and the
-//! parts run). Which controllers take the fused step is checked too.
+//! sliding term, boundary-layer switches (saturation, tanh), a joint that no
+//! part drives, and references outside the fused kernel's range (where it
+//! declines and the parts run). Which controllers take the fused step is
+//! checked too.
 
 use adaptive_ctrl::paper::{self, PaperGains, PaperVariant};
 use adaptive_ctrl::{
