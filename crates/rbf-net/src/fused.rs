@@ -74,10 +74,9 @@ struct NetPlan {
     /// Outputs, and where its errors and outputs start in `e` and `out`.
     m: usize,
     e_at: usize,
-    /// Where its weights start in the state, and its number of basis
-    /// functions (`44 n_groups`).
+    /// Where its weights start in the state (`44 n_groups` basis
+    /// functions, `m` columns).
     w_at: usize,
-    n_basis: usize,
     law: ScalarLeakage,
 }
 
@@ -153,7 +152,6 @@ impl FusedNets {
                 m,
                 e_at: plan.n_e,
                 w_at: net.weights_at,
-                n_basis,
                 law: net.law,
             });
             plan.groups.extend_from_slice(b.lane_groups());
@@ -229,8 +227,7 @@ impl FusedNets {
 fn cpu_has_wide_registers() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
-        std::arch::is_x86_feature_detected!("avx2")
-            && std::arch::is_x86_feature_detected!("fma")
+        crate::kernels::cpu_has_avx2_fma()
             && std::arch::is_x86_feature_detected!("avx512f")
             && std::arch::is_x86_feature_detected!("avx512vl")
     }
@@ -481,9 +478,9 @@ mod avx {
         state: &mut [f64],
         out: &mut [f64],
     ) {
-        // A constant for the compiler (the plan has n_basis = 44 NG).
+        // The number of basis functions, a constant for the compiler.
         let n = 44 * NG;
-        debug_assert_eq!(n, net.n_basis);
+        debug_assert_eq!(NG, net.n_groups);
         let e = &e[net.e_at..net.e_at + M];
         let out = &mut out[net.e_at..net.e_at + M];
         let w = &mut state[net.w_at..net.w_at + M * n];

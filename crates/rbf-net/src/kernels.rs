@@ -64,7 +64,7 @@ fn decide(allowed: bool) -> u8 {
 }
 
 /// Whether this CPU has AVX2 and FMA (std caches the detection).
-fn cpu_has_avx2_fma() -> bool {
+pub(crate) fn cpu_has_avx2_fma() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
         std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
