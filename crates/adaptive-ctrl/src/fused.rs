@@ -53,8 +53,9 @@ struct JointPlan {
     /// Its part, and whether it is the part's first joint.
     part: usize,
     first: bool,
-    /// Its part's switching function, if the part has a sliding law.
-    switch: Option<SwitchFn>,
+    /// Its part's switching function and the index of the part's `eps_hat`
+    /// in the whole state, if the part has a sliding law.
+    sliding: Option<(SwitchFn, usize)>,
     /// Where its `q_d`, `qd_d`, `qdd_d`, `sgn(qd)` go in `x`.
     slots: [usize; 4],
 }
@@ -76,12 +77,11 @@ pub(crate) struct FusedStep {
     /// Every joint of the robot is driven by a part (no zeroing needed).
     covers_all: bool,
     /// Scratch: every part's network input, filtered error, network output
-    /// and (per part) `|e_f|_1` and `eps_hat`.
+    /// and (per part) `|e_f|_1`.
     x: Vec<f64>,
     e_f: Vec<f64>,
     r: Vec<f64>,
     l1: Vec<f64>,
-    eps: Vec<f64>,
 }
 
 impl FusedStep {
@@ -112,7 +112,7 @@ impl FusedStep {
                     k,
                     part,
                     first: i == 0,
-                    switch: p.sliding.map(SlidingGainLaw::switch),
+                    sliding: p.sliding.map(|s| (s.switch(), at + n_basis * m)),
                     slots: p.input.slots(m, i).map(|s| x_at + s),
                 });
             }
@@ -139,7 +139,6 @@ impl FusedStep {
             e_f: vec![0.0; e_at],
             r: vec![0.0; e_at],
             l1: vec![0.0; parts.len()],
-            eps: vec![0.0; parts.len()],
             sliding,
         })
     }
@@ -162,12 +161,11 @@ impl FusedStep {
         }
         // Local slices: the compiler then knows the stores below do not
         // change them (no reloads of the vectors' pointers and lengths).
-        let (x, e_f, r, l1, eps) = (
+        let (x, e_f, r, l1) = (
             &mut self.x[..],
             &mut self.e_f[..],
             &mut self.r[..],
             &mut self.l1[..],
-            &mut self.eps[..],
         );
         // Errors and PD (`NnAdaptive::errors_and_pd`), network inputs
         // (`NetworkInput::build`).
@@ -192,23 +190,22 @@ impl FusedStep {
             return false;
         }
         // Network and sliding torques (`NnAdaptive::evaluate_and_step`),
-        // then eps_hat, with the value it had on entry.
-        for (eps, s) in eps.iter_mut().zip(&self.sliding) {
-            *eps = s.as_ref().map_or(0.0, |s| state[s.eps_at]);
-        }
+        // then eps_hat, from the value it had on entry (the state's
+        // `eps_hat` entries change only in the last loop).
         for ((jp, &r), &ef) in self.joints.iter().zip(&*r).zip(&*e_f) {
             let j = jp.j;
             torque_out[j] -= r;
-            if let Some(switch) = jp.switch {
+            if let Some((switch, eps_at)) = jp.sliding {
                 let sw = match switch {
                     SwitchFn::Sign => sgn(ef),
                     other => other.eval(ef),
                 };
-                torque_out[j] -= eps[jp.part] * sw;
+                torque_out[j] -= state[eps_at] * sw;
             }
         }
-        for ((s, &l1), &eps_hat) in self.sliding.iter().zip(&*l1).zip(&*eps) {
+        for (s, &l1) in self.sliding.iter().zip(&*l1) {
             if let Some(s) = s {
+                let eps_hat = state[s.eps_at];
                 state[s.eps_at] = eps_hat + ts * s.law.rate(l1, eps_hat);
             }
         }

@@ -33,8 +33,8 @@ impl NetworkInput {
     }
 
     /// Where joint `i` (of `n_joints`) puts its four values in `x`, in the
-    /// order `q_d`, `qd_d`, `qdd_d`, `sgn(qd)` ([`NetworkInput::Paper`]; the
-    /// layout [`build`](Self::build) writes).
+    /// order `q_d`, `qd_d`, `qdd_d`, `sgn(qd)`: the one statement of the
+    /// layout, used by [`build`](Self::build) and the fused step.
     pub(crate) fn slots(&self, n_joints: usize, i: usize) -> [usize; 4] {
         match self {
             NetworkInput::Paper => [i, n_joints + i, 2 * n_joints + i, 3 * n_joints + i],
@@ -56,14 +56,12 @@ impl NetworkInput {
             NetworkInput::Paper => {
                 let m = joints.len();
                 debug_assert_eq!(out.len(), 4 * m);
-                let (xq, rest) = out.split_at_mut(m);
-                let (xqd, rest) = rest.split_at_mut(m);
-                let (xqdd, xs) = rest.split_at_mut(m);
-                for ((((&j, q), qd), qdd), s) in joints.iter().zip(xq).zip(xqd).zip(xqdd).zip(xs) {
-                    *q = reference.q[j];
-                    *qd = reference.qd[j];
-                    *qdd = reference.qdd[j];
-                    *s = sgn(meas.qd[j]);
+                for (i, &j) in joints.iter().enumerate() {
+                    let [sq, sqd, sqdd, ssgn] = self.slots(m, i);
+                    out[sq] = reference.q[j];
+                    out[sqd] = reference.qd[j];
+                    out[sqdd] = reference.qdd[j];
+                    out[ssgn] = sgn(meas.qd[j]);
                 }
             }
         }
