@@ -212,6 +212,11 @@ impl<C: JointController> Controller for Decentralized<C> {
         debug_assert_eq!(torque_out.len(), self.dof);
         debug_assert_eq!(state.len(), self.state_len());
         debug_assert_eq!(state_rate_out.len(), self.state_len());
+        if let Some(f) = &mut self.fused
+            && f.evaluate(meas, reference, state, torque_out, state_rate_out)
+        {
+            return;
+        }
         torque_out.fill(0.0);
         for (i, part) in self.parts.iter_mut().enumerate() {
             let r = self.state_offsets[i]..self.state_offsets[i + 1];

@@ -156,19 +156,72 @@ impl FusedStep {
         state: &mut [f64],
         torque_out: &mut [f64],
     ) -> bool {
+        self.errors_and_inputs(meas, reference, torque_out);
+        // Every network: output, weights stepped.
+        if !self
+            .nets
+            .output_and_step(&self.x, &self.e_f, ts, state, &mut self.r)
+        {
+            return false;
+        }
+        // The torques, then eps_hat, from the value it had on entry (the
+        // state's `eps_hat` entries change only in the last loop).
+        self.network_and_sliding_torques(state, torque_out);
+        for (s, &l1) in self.sliding.iter().zip(&self.l1) {
+            if let Some(s) = s {
+                let eps_hat = state[s.eps_at];
+                state[s.eps_at] = eps_hat + ts * s.law.rate(l1, eps_hat);
+            }
+        }
+        true
+    }
+
+    /// The continuous-time evaluation of every part (torque into
+    /// `torque_out`, the rate of every adaptive state into `rate_out`),
+    /// exactly as `Decentralized` running the parts' `evaluate` would.
+    /// Returns `false`, with `rate_out` untouched, if the fused networks
+    /// declined; the caller then runs the parts.
+    #[inline]
+    pub(crate) fn evaluate(
+        &mut self,
+        meas: Measurement<'_>,
+        reference: Reference<'_>,
+        state: &[f64],
+        torque_out: &mut [f64],
+        rate_out: &mut [f64],
+    ) -> bool {
+        self.errors_and_inputs(meas, reference, torque_out);
+        // Every network: output, weight rates.
+        if !self
+            .nets
+            .output_and_rate(&self.x, &self.e_f, state, &mut self.r, rate_out)
+        {
+            return false;
+        }
+        self.network_and_sliding_torques(state, torque_out);
+        for (s, &l1) in self.sliding.iter().zip(&self.l1) {
+            if let Some(s) = s {
+                rate_out[s.eps_at] = s.law.rate(l1, state[s.eps_at]);
+            }
+        }
+        true
+    }
+
+    /// Errors and PD torques (`NnAdaptive::errors_and_pd`, per part `|e_f|_1`
+    /// into `l1`) and the network inputs (`NetworkInput::build`), all parts.
+    #[inline(always)]
+    fn errors_and_inputs(
+        &mut self,
+        meas: Measurement<'_>,
+        reference: Reference<'_>,
+        torque_out: &mut [f64],
+    ) {
         if !self.covers_all {
             torque_out.fill(0.0);
         }
         // Local slices: the compiler then knows the stores below do not
         // change them (no reloads of the vectors' pointers and lengths).
-        let (x, e_f, r, l1) = (
-            &mut self.x[..],
-            &mut self.e_f[..],
-            &mut self.r[..],
-            &mut self.l1[..],
-        );
-        // Errors and PD (`NnAdaptive::errors_and_pd`), network inputs
-        // (`NetworkInput::build`).
+        let (x, e_f, l1) = (&mut self.x[..], &mut self.e_f[..], &mut self.l1[..]);
         for (jp, ef_out) in self.joints.iter().zip(e_f.iter_mut()) {
             let j = jp.j;
             let e = meas.q[j] - reference.q[j];
@@ -185,14 +238,13 @@ impl FusedStep {
             x[sqdd] = reference.qdd[j];
             x[ssgn] = sgn(meas.qd[j]);
         }
-        // Every network: output, weights stepped.
-        if !self.nets.output_and_step(x, e_f, ts, state, r) {
-            return false;
-        }
-        // Network and sliding torques (`NnAdaptive::evaluate_and_step`),
-        // then eps_hat, from the value it had on entry (the state's
-        // `eps_hat` entries change only in the last loop).
-        for ((jp, &r), &ef) in self.joints.iter().zip(&*r).zip(&*e_f) {
+    }
+
+    /// The network and sliding torques (`NnAdaptive::evaluate` and
+    /// `evaluate_and_step`), with `eps_hat` as `state` holds it.
+    #[inline(always)]
+    fn network_and_sliding_torques(&self, state: &[f64], torque_out: &mut [f64]) {
+        for ((jp, &r), &ef) in self.joints.iter().zip(&self.r).zip(&self.e_f) {
             let j = jp.j;
             torque_out[j] -= r;
             if let Some((switch, eps_at)) = jp.sliding {
@@ -203,12 +255,5 @@ impl FusedStep {
                 torque_out[j] -= state[eps_at] * sw;
             }
         }
-        for (s, &l1) in self.sliding.iter().zip(&*l1) {
-            if let Some(s) = s {
-                let eps_hat = state[s.eps_at];
-                state[s.eps_at] = eps_hat + ts * s.law.rate(l1, eps_hat);
-            }
-        }
-        true
     }
 }

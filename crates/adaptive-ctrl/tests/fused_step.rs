@@ -1,7 +1,8 @@
 //! Law checked: the fused sampled step of `Decentralized` (all networks in
 //! one `rbf_net::FusedNets` call) gives, bit for bit, the torque and the
 //! stepped state of the parts run one by one (`set_fused(false)`), sample
-//! after sample: for the paper's `nn` and `nn-plain` controllers, for other
+//! after sample, and its fused `evaluate` the torque and the state rates of
+//! the parts' `evaluate` (and the same torque as the step): for the paper's `nn` and `nn-plain` controllers, for other
 //! leakage laws (sigma-modification, gradient), parts with and without the
 //! sliding term, boundary-layer switches (saturation, tanh), a joint that no
 //! part drives, and references outside the fused kernel's range (where it
@@ -62,10 +63,23 @@ fn check(ctrl: &Decentralized<NnAdaptive<AnyBasis, AnyLaw>>, samples: &[Sample],
             qdd: rqdd,
         };
         let t = k as f64 * ts;
+        // The continuous-time evaluation at the state on entry; rates that
+        // no one writes would stay 5.0 on both sides.
+        let (mut ue_f, mut ue_p) = ([f64::NAN; 3], [f64::NAN; 3]);
+        let (mut re_f, mut re_p) = (vec![5.0; n], vec![5.0; n]);
+        fused.evaluate(t, meas, reference, &s_f, &mut ue_f, &mut re_f);
+        plain.evaluate(t, meas, reference, &s_p, &mut ue_p, &mut re_p);
+        assert_eq!(bits(&ue_f), bits(&ue_p), "evaluate torque at sample {k}");
+        assert_eq!(bits(&re_f), bits(&re_p), "evaluate rates at sample {k}");
         fused.evaluate_and_step(t, meas, reference, ts, &mut s_f, &mut u_f, &mut r_f);
         plain.evaluate_and_step(t, meas, reference, ts, &mut s_p, &mut u_p, &mut r_p);
         assert_eq!(bits(&u_f), bits(&u_p), "torque at sample {k}");
         assert_eq!(bits(&s_f), bits(&s_p), "state at sample {k}");
+        assert_eq!(
+            bits(&u_f),
+            bits(&ue_f),
+            "step and evaluate torque at sample {k}"
+        );
     }
 }
 

@@ -1,9 +1,11 @@
-//! One fused pass for several networks: basis rows, network outputs and the
-//! forward-Euler step of their weights, with the basis rows kept in
-//! registers.
+//! One fused pass for several networks: basis rows, network outputs and
+//! either the forward-Euler step of their weights (the sampled-data
+//! controller) or the weights' rates (the continuous-time one), with the
+//! basis rows kept in registers.
 //!
 //! [`Basis::eval`](crate::Basis::eval) followed by
 //! [`LearningLaw::output_and_step`](crate::LearningLaw::output_and_step)
+//! (or [`output_and_rate`](crate::LearningLaw::output_and_rate))
 //! writes `Y` to memory and reads it back. Each input's row of eleven
 //! Gaussians is written as three vectors (four, four and three lanes) at
 //! offsets `11 i`, while the weight pass reads `Y` four aligned elements at a
@@ -80,10 +82,12 @@ struct NetPlan {
     law: ScalarLeakage,
 }
 
-/// Several networks evaluated, output and stepped in one call (module docs),
-/// with the same bits as [`Basis::eval`](crate::Basis::eval) and
+/// Several networks evaluated, output and stepped (or their rates written)
+/// in one call (module docs), with the same bits as
+/// [`Basis::eval`](crate::Basis::eval) and
 /// [`LearningLaw::output_and_step`](crate::LearningLaw::output_and_step)
-/// network by network.
+/// (or [`output_and_rate`](crate::LearningLaw::output_and_rate)) network by
+/// network.
 ///
 /// The networks' inputs are concatenated in one slice `x`, their errors
 /// `e_f` in one slice `e`, their outputs in one slice `out`, and their
@@ -198,11 +202,7 @@ impl FusedNets {
         state: &mut [f64],
         out: &mut [f64],
     ) -> bool {
-        if x.len() != self.n_x
-            || e.len() != self.n_e
-            || out.len() != self.n_e
-            || state.len() < self.w_end
-        {
+        if !self.lengths_fit(x, e, state.len(), out) {
             return false;
         }
         #[cfg(target_arch = "x86_64")]
@@ -212,16 +212,63 @@ impl FusedNets {
             // AVX-512VL; the slice lengths were checked above.
             return unsafe {
                 if self.wide {
-                    avx::run_wide(self, x, e, ts, state, out)
+                    avx::step_wide(self, x, e, ts, state, out)
                 } else {
-                    avx::run_avx2(self, x, e, ts, state, out)
+                    avx::step_avx2(self, x, e, ts, state, out)
                 }
             };
         }
         let _ = ts;
         false
     }
+
+    /// For every network: `Y(x)`, its output `Theta^T Y` into `out`, and the
+    /// rate of its weights (read from `state`) written into `rate` at the
+    /// same offsets, exactly as [`Basis::eval`](crate::Basis::eval) and
+    /// [`LearningLaw::output_and_rate`](crate::LearningLaw::output_and_rate)
+    /// would (the continuous-time controller's evaluation). Entries of
+    /// `rate` outside the networks' weight ranges are untouched. Returns
+    /// `true` if it did, `false` if it did nothing at all (`out` and `rate`
+    /// untouched) for the reasons of [`output_and_step`](Self::output_and_step);
+    /// `rate` must be at least as long as `state` needs to be. Does not
+    /// allocate.
+    pub fn output_and_rate(
+        &self,
+        x: &[f64],
+        e: &[f64],
+        state: &[f64],
+        out: &mut [f64],
+        rate: &mut [f64],
+    ) -> bool {
+        if !self.lengths_fit(x, e, state.len().min(rate.len()), out) {
+            return false;
+        }
+        #[cfg(target_arch = "x86_64")]
+        if crate::kernels::vector_kernels() {
+            // SAFETY: as in `output_and_step`.
+            return unsafe {
+                if self.wide {
+                    avx::rate_wide(self, x, e, state, rate, out)
+                } else {
+                    avx::rate_avx2(self, x, e, state, rate, out)
+                }
+            };
+        }
+        false
+    }
+
+    /// The length checks of both entry points (`w_len`: the length of the
+    /// weights' slice or slices).
+    #[inline]
+    fn lengths_fit(&self, x: &[f64], e: &[f64], w_len: usize, out: &[f64]) -> bool {
+        x.len() == self.n_x && e.len() == self.n_e && out.len() == self.n_e && w_len >= self.w_end
+    }
 }
+
+/// Kernel mode: the weights replaced by their forward-Euler step.
+const MODE_STEP: u8 = 0;
+/// Kernel mode: the rates of the weights written elsewhere.
+const MODE_RATE: u8 = 1;
 
 /// Whether this CPU has AVX-512F and AVX-512VL (and AVX2 and FMA).
 fn cpu_has_wide_registers() -> bool {
@@ -244,70 +291,105 @@ mod avx {
     use core::arch::x86_64::{
         __m256d, _mm256_add_pd, _mm256_blend_pd, _mm256_fmadd_pd, _mm256_loadu_pd, _mm256_mul_pd,
         _mm256_permute2f128_pd, _mm256_permute4x64_pd, _mm256_set1_pd, _mm256_setr_pd,
-        _mm256_setzero_pd, _mm256_shuffle_pd, _mm256_storeu_pd,
+        _mm256_setzero_pd, _mm256_shuffle_pd, _mm256_storeu_pd, _mm256_sub_pd,
     };
 
     use core::mem::MaybeUninit;
 
-    use super::{FusedNets, Leakage, MAX_GROUPS, NetPlan, TABLE};
+    use super::{FusedNets, Leakage, MAX_GROUPS, MODE_RATE, MODE_STEP, NetPlan, TABLE};
     use crate::fast::avx2::{kernels_v, row_vecs};
 
-    /// The AVX2 + FMA compilation.
-    ///
-    /// # Safety
-    /// The CPU has AVX2 and FMA; the slice lengths are as
-    /// [`FusedNets::output_and_step`] checks them.
-    #[target_feature(enable = "avx2,fma")]
-    pub(super) unsafe fn run_avx2(
-        p: &FusedNets,
-        x: &[f64],
-        e: &[f64],
-        ts: f64,
-        state: &mut [f64],
-        out: &mut [f64],
-    ) -> bool {
-        // SAFETY: forwarded.
-        unsafe { run(p, x, e, ts, state, out) }
+    /// The outlined compilations of [`run`]: one per instruction set and
+    /// mode. The weights come in as slices so that the compiler knows they
+    /// alias nothing else (raw pointers here cost about 3 ns a step: the
+    /// tables' loads could no longer pass the weights' stores).
+    macro_rules! compilation {
+        ($(#[$doc:meta])* $features:literal, $step:ident, $rate:ident) => {
+            $(#[$doc])*
+            /// The step (`MODE_STEP`), weights in place in `state`.
+            ///
+            /// # Safety
+            /// The CPU has the features enabled here; the slice lengths are
+            /// as [`FusedNets::output_and_step`] checks them.
+            #[target_feature(enable = $features)]
+            pub(super) unsafe fn $step(
+                p: &FusedNets,
+                x: &[f64],
+                e: &[f64],
+                ts: f64,
+                state: &mut [f64],
+                out: &mut [f64],
+            ) -> bool {
+                let len = state.len();
+                let w = state.as_mut_ptr();
+                let io = Weights { w, op: w, len };
+                // SAFETY: forwarded; `state` holds the weights (checked).
+                unsafe { run::<MODE_STEP>(p, x, e, ts, io, out) }
+            }
+
+            $(#[$doc])*
+            /// The rates (`MODE_RATE`): weights read from `state`, rates
+            /// written into `rate`.
+            ///
+            /// # Safety
+            /// As the step; the lengths as [`FusedNets::output_and_rate`]
+            /// checks them.
+            #[target_feature(enable = $features)]
+            pub(super) unsafe fn $rate(
+                p: &FusedNets,
+                x: &[f64],
+                e: &[f64],
+                state: &[f64],
+                rate: &mut [f64],
+                out: &mut [f64],
+            ) -> bool {
+                let io = Weights {
+                    w: state.as_ptr(),
+                    op: rate.as_mut_ptr(),
+                    len: state.len().min(rate.len()),
+                };
+                // SAFETY: forwarded; distinct slices holding the weights'
+                // range (checked).
+                unsafe { run::<MODE_RATE>(p, x, e, 0.0, io, out) }
+            }
+        };
     }
 
-    /// The same code with AVX-512F and AVX-512VL enabled: the compiler may
-    /// use 32 vector registers (fewer spills); the operations are the same
-    /// 256-bit ones, so the bits are the same.
-    ///
-    /// # Safety
-    /// The CPU has AVX2, FMA, AVX-512F and AVX-512VL; slices as
-    /// [`run_avx2`].
-    #[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
-    pub(super) unsafe fn run_wide(
-        p: &FusedNets,
-        x: &[f64],
-        e: &[f64],
-        ts: f64,
-        state: &mut [f64],
-        out: &mut [f64],
-    ) -> bool {
-        // SAFETY: forwarded.
-        unsafe { run(p, x, e, ts, state, out) }
-    }
+    compilation!(
+        /// The AVX2 + FMA compilation.
+        "avx2,fma",
+        step_avx2,
+        rate_avx2
+    );
+    compilation!(
+        /// The same code with AVX-512F and AVX-512VL enabled: the compiler
+        /// may use 32 vector registers (fewer spills); the operations are the
+        /// same 256-bit ones, so the bits are the same.
+        "avx2,fma,avx512f,avx512vl",
+        step_wide,
+        rate_wide
+    );
 
     /// The kernels (`A`, `B`) of every group first, then network by
     /// network the rows, rearranged in registers, and the weight pass.
     ///
     /// # Safety
-    /// As [`run_avx2`]; only inlined into it and [`run_wide`].
+    /// As the compilations that inline it (the only callers): `io.w` valid
+    /// for reads and `io.op` for writes of `io.len` elements, which hold the
+    /// plan's weights; `io.op` equal to `io.w` or not overlapping it.
     #[inline(always)]
-    unsafe fn run(
+    unsafe fn run<const MODE: u8>(
         p: &FusedNets,
         x: &[f64],
         e: &[f64],
         ts: f64,
-        state: &mut [f64],
+        io: Weights,
         out: &mut [f64],
     ) -> bool {
         // SAFETY (whole function): value intrinsics under the caller's
-        // target features; the lengths of `x`, `e`, `out` and `state` were
-        // checked by `output_and_step`, and `FusedNets::new` guarantees the
-        // plan's shapes (below).
+        // target features; the lengths of `x`, `e`, `out` and of the
+        // weights at `w` and `op` were checked by the entry points, and
+        // `FusedNets::new` guarantees the plan's shapes (below).
         unsafe {
             // Not zero-initialized (that would be 48 vector stores a call):
             // entries `0..groups.len()` are written below, and only those are
@@ -343,26 +425,35 @@ mod avx {
             for net in &p.nets {
                 let leak = !matches!(net.law.leakage, Leakage::None);
                 match (net.n_groups, net.m, leak) {
-                    (1, 1, true) => net_pass::<1, 1, true>(&k, net, e, ts, state, out),
-                    (1, 1, false) => net_pass::<1, 1, false>(&k, net, e, ts, state, out),
-                    (1, _, true) => net_pass::<1, 2, true>(&k, net, e, ts, state, out),
-                    (1, _, false) => net_pass::<1, 2, false>(&k, net, e, ts, state, out),
-                    (2, 1, true) => net_pass::<2, 1, true>(&k, net, e, ts, state, out),
-                    (2, 1, false) => net_pass::<2, 1, false>(&k, net, e, ts, state, out),
-                    (2, _, true) => net_pass::<2, 2, true>(&k, net, e, ts, state, out),
-                    (2, _, false) => net_pass::<2, 2, false>(&k, net, e, ts, state, out),
-                    (3, 1, true) => net_pass::<3, 1, true>(&k, net, e, ts, state, out),
-                    (3, 1, false) => net_pass::<3, 1, false>(&k, net, e, ts, state, out),
-                    (3, _, true) => net_pass::<3, 2, true>(&k, net, e, ts, state, out),
-                    (3, _, false) => net_pass::<3, 2, false>(&k, net, e, ts, state, out),
-                    (_, 1, true) => net_pass::<4, 1, true>(&k, net, e, ts, state, out),
-                    (_, 1, false) => net_pass::<4, 1, false>(&k, net, e, ts, state, out),
-                    (_, _, true) => net_pass::<4, 2, true>(&k, net, e, ts, state, out),
-                    (_, _, false) => net_pass::<4, 2, false>(&k, net, e, ts, state, out),
+                    (1, 1, true) => net_pass::<1, 1, true, MODE>(&k, net, e, ts, io, out),
+                    (1, 1, false) => net_pass::<1, 1, false, MODE>(&k, net, e, ts, io, out),
+                    (1, _, true) => net_pass::<1, 2, true, MODE>(&k, net, e, ts, io, out),
+                    (1, _, false) => net_pass::<1, 2, false, MODE>(&k, net, e, ts, io, out),
+                    (2, 1, true) => net_pass::<2, 1, true, MODE>(&k, net, e, ts, io, out),
+                    (2, 1, false) => net_pass::<2, 1, false, MODE>(&k, net, e, ts, io, out),
+                    (2, _, true) => net_pass::<2, 2, true, MODE>(&k, net, e, ts, io, out),
+                    (2, _, false) => net_pass::<2, 2, false, MODE>(&k, net, e, ts, io, out),
+                    (3, 1, true) => net_pass::<3, 1, true, MODE>(&k, net, e, ts, io, out),
+                    (3, 1, false) => net_pass::<3, 1, false, MODE>(&k, net, e, ts, io, out),
+                    (3, _, true) => net_pass::<3, 2, true, MODE>(&k, net, e, ts, io, out),
+                    (3, _, false) => net_pass::<3, 2, false, MODE>(&k, net, e, ts, io, out),
+                    (_, 1, true) => net_pass::<4, 1, true, MODE>(&k, net, e, ts, io, out),
+                    (_, 1, false) => net_pass::<4, 1, false, MODE>(&k, net, e, ts, io, out),
+                    (_, _, true) => net_pass::<4, 2, true, MODE>(&k, net, e, ts, io, out),
+                    (_, _, false) => net_pass::<4, 2, false, MODE>(&k, net, e, ts, io, out),
                 }
             }
             true
         }
+    }
+
+    /// Where the weights are read (`w`) and their steps or rates written
+    /// (`op`: `w` itself for the step), and how many elements both hold.
+    #[derive(Clone, Copy)]
+    struct Weights {
+        w: *const f64,
+        op: *mut f64,
+        len: usize,
     }
 
     /// What the first phase computed, per group of four inputs.
@@ -434,56 +525,80 @@ mod avx {
         unsafe { _mm256_shuffle_pd::<0b0101>(_mm256_permute2f128_pd::<0x21>(a, b), b) }
     }
 
+    /// The per-column factors of a network's weight pass: `a` and
+    /// `b_j = g e_j` of the step (`MODE_STEP`), `eta`, `c` and `e_j` of the
+    /// rate (`MODE_RATE`), each in every lane (`crate::step`'s `weight_op`).
+    struct Factors<const M: usize> {
+        a: __m256d,
+        b: [__m256d; M],
+        eta: __m256d,
+        c: __m256d,
+        e: [__m256d; M],
+    }
+
     /// One vector `yv = Y[4c..4c + 4]` of the weight pass (`crate::step`'s
     /// `pass`): for every column `j`, accumulator `acc[j][L]` takes `t yv`
     /// by a fused multiply-add (`t` the four weights at `wp + j n + off`),
-    /// and the weights are replaced by their step.
+    /// and `op + j n + off` gets the four weights' step (`MODE_STEP`) or
+    /// rates (`MODE_RATE`).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    unsafe fn chunk<const M: usize, const LEAK: bool, const L: usize>(
+    unsafe fn chunk<const M: usize, const LEAK: bool, const L: usize, const MODE: u8>(
         yv: __m256d,
-        wp: *mut f64,
+        wp: *const f64,
+        op: *mut f64,
         n: usize,
         off: usize,
-        av: __m256d,
-        bv: &[__m256d; M],
+        f: &Factors<M>,
         acc: &mut [[__m256d; 4]; M],
     ) {
         // SAFETY: value intrinsics; the caller vouches for the four weights
-        // at `wp + j n + off` of every column `j < M`.
+        // at `wp + j n + off` and `op + j n + off` of every column `j < M`
+        // (all four read before they are written, so `op == wp` is fine).
         unsafe {
-            for (j, (s, &b)) in acc.iter_mut().zip(bv).enumerate() {
-                let tp = wp.add(j * n + off);
-                let tv = _mm256_loadu_pd(tp);
+            for (j, s) in acc.iter_mut().enumerate() {
+                let tv = _mm256_loadu_pd(wp.add(j * n + off));
                 s[L] = _mm256_fmadd_pd(tv, yv, s[L]);
-                let new = if LEAK {
-                    _mm256_fmadd_pd(av, tv, _mm256_mul_pd(b, yv))
+                let new = if MODE == MODE_STEP {
+                    if LEAK {
+                        _mm256_fmadd_pd(f.a, tv, _mm256_mul_pd(f.b[j], yv))
+                    } else {
+                        _mm256_fmadd_pd(f.b[j], yv, tv)
+                    }
                 } else {
-                    _mm256_fmadd_pd(b, yv, tv)
+                    let ye = _mm256_mul_pd(yv, f.e[j]);
+                    let inner = if LEAK {
+                        _mm256_sub_pd(ye, _mm256_mul_pd(f.c, tv))
+                    } else {
+                        ye
+                    };
+                    _mm256_mul_pd(f.eta, inner)
                 };
-                _mm256_storeu_pd(tp, new);
+                _mm256_storeu_pd(op.add(j * n + off), new);
             }
         }
     }
 
-    /// One network: its rows, output and weight step (`NG` groups, `M`
-    /// outputs, with or without leakage), the association and the
-    /// operations of `crate::step` (`pass`).
+    /// One network: its rows, output and weight step or rates (`NG` groups,
+    /// `M` outputs, with or without leakage, `MODE`), the association and
+    /// the operations of `crate::step` (`pass`).
     #[inline(always)]
-    unsafe fn net_pass<const NG: usize, const M: usize, const LEAK: bool>(
+    unsafe fn net_pass<const NG: usize, const M: usize, const LEAK: bool, const MODE: u8>(
         k: &Kernels<'_>,
         net: &NetPlan,
         e: &[f64],
         ts: f64,
-        state: &mut [f64],
+        io: Weights,
         out: &mut [f64],
     ) {
         // The number of basis functions, a constant for the compiler.
         let n = 44 * NG;
         debug_assert_eq!(NG, net.n_groups);
         let e = &e[net.e_at..net.e_at + M];
+        // The entry points checked this; restating it lets the compiler fold
+        // the weights' addresses (about 1 ns a step, measured).
+        assert!(net.w_at + M * n <= io.len, "FusedNets: weights in range");
         let out = &mut out[net.e_at..net.e_at + M];
-        let w = &mut state[net.w_at..net.w_at + M * n];
         let c = match net.law.leakage {
             Leakage::None => 0.0,
             Leakage::Constant(c) => c,
@@ -491,18 +606,28 @@ mod avx {
         };
         let g = ts * net.law.eta;
         let a = crate::step::leak_factor(g, c);
-        // SAFETY (whole block): value intrinsics; `w` holds `M n` weights
-        // and every access below is at `j n + 4 ci + l < M n` (`ci < 11 NG =
-        // n / 4`).
+        // SAFETY (whole block): value intrinsics; `w` and `op` hold the
+        // network's `M n` weights from `w_at` (the caller), and every access
+        // below is at `j n + 4 ci + l < M n` (`ci < 11 NG = n / 4`).
         unsafe {
             let av = _mm256_set1_pd(a);
-            // A loop, not `array::from_fn`: a closure would not inherit the
+            // Loops, not `array::from_fn`: a closure would not inherit the
             // caller's target features.
-            let mut bv = [av; M];
-            for (b, &ej) in bv.iter_mut().zip(e) {
-                *b = _mm256_set1_pd(g * ej);
+            let mut f = Factors {
+                a: av,
+                b: [av; M],
+                eta: _mm256_set1_pd(net.law.eta),
+                c: _mm256_set1_pd(c),
+                e: [av; M],
+            };
+            for (j, &ej) in e.iter().enumerate() {
+                if MODE == MODE_STEP {
+                    f.b[j] = _mm256_set1_pd(g * ej);
+                } else {
+                    f.e[j] = _mm256_set1_pd(ej);
+                }
             }
-            let wp = w.as_mut_ptr();
+            let (wp, op) = (io.w.add(net.w_at), io.op.add(net.w_at));
             // Chunk `ci` (`Y[4 ci..4 ci + 4]`) goes to accumulator `ci mod 4`.
             // A group holds chunks `11 q .. 11 q + 11` and `11 = 3 mod 4`, so
             // `acc` is kept rotated: `acc[j][l]` is accumulator
@@ -523,31 +648,31 @@ mod avx {
                 // (fewer live registers). Rows are three vectors, the last
                 // one's fourth lane unused.
                 let r0 = row::<0>(t, xs, ab, c);
-                chunk::<M, LEAK, 0>(r0[0], wp, n, o, av, &bv, &mut acc);
-                chunk::<M, LEAK, 1>(r0[1], wp, n, o + 4, av, &bv, &mut acc);
+                chunk::<M, LEAK, 0, MODE>(r0[0], wp, op, n, o, &f, &mut acc);
+                chunk::<M, LEAK, 1, MODE>(r0[1], wp, op, n, o + 4, &f, &mut acc);
                 let r1 = row::<1>(t, xs, ab, c);
                 // [r0_8, r0_9, r0_10, r1_0]
                 let y = _mm256_blend_pd::<0b1000>(r0[2], _mm256_permute4x64_pd::<0x00>(r1[0]));
-                chunk::<M, LEAK, 2>(y, wp, n, o + 8, av, &bv, &mut acc);
-                chunk::<M, LEAK, 3>(shift1(r1[0], r1[1]), wp, n, o + 12, av, &bv, &mut acc);
-                chunk::<M, LEAK, 0>(shift1(r1[1], r1[2]), wp, n, o + 16, av, &bv, &mut acc);
+                chunk::<M, LEAK, 2, MODE>(y, wp, op, n, o + 8, &f, &mut acc);
+                chunk::<M, LEAK, 3, MODE>(shift1(r1[0], r1[1]), wp, op, n, o + 12, &f, &mut acc);
+                chunk::<M, LEAK, 0, MODE>(shift1(r1[1], r1[2]), wp, op, n, o + 16, &f, &mut acc);
                 let r2 = row::<2>(t, xs, ab, c);
                 // [r1_9, r1_10, r2_0, r2_1]
                 let y = _mm256_permute2f128_pd::<0x20>(
                     _mm256_permute4x64_pd::<0b00_00_10_01>(r1[2]),
                     r2[0],
                 );
-                chunk::<M, LEAK, 1>(y, wp, n, o + 20, av, &bv, &mut acc);
+                chunk::<M, LEAK, 1, MODE>(y, wp, op, n, o + 20, &f, &mut acc);
                 let y = _mm256_permute2f128_pd::<0x21>(r2[0], r2[1]);
-                chunk::<M, LEAK, 2>(y, wp, n, o + 24, av, &bv, &mut acc);
+                chunk::<M, LEAK, 2, MODE>(y, wp, op, n, o + 24, &f, &mut acc);
                 let y = _mm256_permute2f128_pd::<0x21>(r2[1], r2[2]);
-                chunk::<M, LEAK, 3>(y, wp, n, o + 28, av, &bv, &mut acc);
+                chunk::<M, LEAK, 3, MODE>(y, wp, op, n, o + 28, &f, &mut acc);
                 let r3 = row::<3>(t, xs, ab, c);
                 // [r2_10, r3_0, r3_1, r3_2]
                 let y = shift3(_mm256_permute4x64_pd::<0b10_00_00_00>(r2[2]), r3[0]);
-                chunk::<M, LEAK, 0>(y, wp, n, o + 32, av, &bv, &mut acc);
-                chunk::<M, LEAK, 1>(shift3(r3[0], r3[1]), wp, n, o + 36, av, &bv, &mut acc);
-                chunk::<M, LEAK, 2>(shift3(r3[1], r3[2]), wp, n, o + 40, av, &bv, &mut acc);
+                chunk::<M, LEAK, 0, MODE>(y, wp, op, n, o + 32, &f, &mut acc);
+                chunk::<M, LEAK, 1, MODE>(shift3(r3[0], r3[1]), wp, op, n, o + 36, &f, &mut acc);
+                chunk::<M, LEAK, 2, MODE>(shift3(r3[1], r3[2]), wp, op, n, o + 40, &f, &mut acc);
                 // Next group: its chunk 0 is chunk `11 (q + 1)`.
                 for s in acc.iter_mut() {
                     *s = [s[3], s[0], s[1], s[2]];

@@ -1,6 +1,8 @@
 //! Law checked: `FusedNets::output_and_step` gives, bit for bit, the outputs
 //! and the stepped weights of `Basis::eval` followed by
-//! `LearningLaw::output_and_step`, network by network (the paper's two
+//! `LearningLaw::output_and_step`, network by network, and
+//! `FusedNets::output_and_rate` the outputs and weight rates of
+//! `Basis::eval` followed by `LearningLaw::output_and_rate` (the paper's two
 //! networks and other shapes it accepts: 4 to 16 inputs, one or two outputs,
 //! the three leakage laws, other grids of eleven Gaussians), for inputs
 //! anywhere in the fast path's range and the cached values -1, 0, 1 and -0.
@@ -10,7 +12,7 @@
 //! compilations (AVX2 + FMA, and with the AVX-512F/VL registers) are
 //! checked.
 
-use faer::MatMut;
+use faer::{MatMut, MatRef};
 use proptest::prelude::*;
 use rbf_net::{
     AnyLaw, Basis, EModification, FusedNet, FusedNets, Gradient, JointGaussian, LearningLaw,
@@ -62,27 +64,49 @@ fn plan(nets: &[Net]) -> Option<FusedNets> {
     FusedNets::new(&specs)
 }
 
-/// The general path: every network's `Basis::eval` then `output_and_step`.
-fn general(nets: &[Net], x: &[f64], e: &[f64], ts: f64, state: &mut [f64], out: &mut [f64]) {
+/// Every network in turn with its `Y` (from `Basis::eval` on its inputs),
+/// the offset of its weights and the index of its first output.
+fn each_net(nets: &[Net], x: &[f64], mut f: impl FnMut(&Net, &[f64], usize, usize)) {
     let (mut xi, mut ei) = (0, 0);
     for (n, at) in nets.iter().zip(offsets(nets)) {
         let ni = n.basis.n_inputs();
-        let nb = n.basis.n_basis();
-        let mut y = vec![0.0; nb];
+        let mut y = vec![0.0; n.basis.n_basis()];
         n.basis.eval(&x[xi..xi + ni], &mut y);
-        let w = MatMut::from_column_major_slice_mut(&mut state[at..at + nb * n.m], nb, n.m);
-        let mut scratch = vec![0.0; nb * n.m];
-        n.law.output_and_step(
-            &y,
-            &e[ei..ei + n.m],
-            ts,
-            w,
-            &mut out[ei..ei + n.m],
-            MatMut::from_column_major_slice_mut(&mut scratch, nb, n.m),
-        );
+        f(n, &y, at, ei);
         xi += ni;
         ei += n.m;
     }
+}
+
+/// The general path: every network's `Basis::eval` then `output_and_step`.
+fn general(nets: &[Net], x: &[f64], e: &[f64], ts: f64, state: &mut [f64], out: &mut [f64]) {
+    each_net(nets, x, |n, y, at, ei| {
+        let (nb, m) = (y.len(), n.m);
+        let w = MatMut::from_column_major_slice_mut(&mut state[at..at + nb * m], nb, m);
+        let mut scratch = vec![0.0; nb * m];
+        let scratch = MatMut::from_column_major_slice_mut(&mut scratch, nb, m);
+        let (e, out) = (&e[ei..ei + m], &mut out[ei..ei + m]);
+        n.law.output_and_step(y, e, ts, w, out, scratch);
+    });
+}
+
+/// The general path of the rates: every network's `Basis::eval` then
+/// `output_and_rate` (rates at the weights' offsets in `rate`).
+fn general_rate(
+    nets: &[Net],
+    x: &[f64],
+    e: &[f64],
+    state: &[f64],
+    out: &mut [f64],
+    rate: &mut [f64],
+) {
+    each_net(nets, x, |n, y, at, ei| {
+        let (nb, m) = (y.len(), n.m);
+        let w = MatRef::from_column_major_slice(&state[at..at + nb * m], nb, m);
+        let r = MatMut::from_column_major_slice_mut(&mut rate[at..at + nb * m], nb, m);
+        let (e, out) = (&e[ei..ei + m], &mut out[ei..ei + m]);
+        n.law.output_and_rate(y, e, w, out, r);
+    });
 }
 
 fn law(kind: u8, eta: f64, leak: f64) -> AnyLaw {
@@ -119,8 +143,8 @@ fn input() -> impl Strategy<Value = f64> {
     ]
 }
 
-/// Run both paths from the same state and compare every bit; returns whether
-/// the fused path ran.
+/// Run both paths from the same state and compare every bit, for the step
+/// and for the rates; returns whether the fused path ran.
 fn compare(nets: &[Net], x: &[f64], e: &[f64], ts: f64, seed: f64) -> bool {
     let plan = plan(nets).expect("the plan covers these networks");
     let len: usize = nets.iter().map(|n| n.n_weights() + 1).sum();
@@ -130,6 +154,9 @@ fn compare(nets: &[Net], x: &[f64], e: &[f64], ts: f64, seed: f64) -> bool {
     let n_out: usize = nets.iter().map(|n| n.m).sum();
     let (mut s_gen, mut o_gen) = (state0.clone(), vec![0.0; n_out]);
     general(nets, x, e, ts, &mut s_gen, &mut o_gen);
+    // The rates: entries between the networks stay as they were (9.0).
+    let (mut r_gen, mut or_gen) = (vec![9.0; len], vec![0.0; n_out]);
+    general_rate(nets, x, e, &state0, &mut or_gen, &mut r_gen);
     // Both compilations: with the AVX-512F/VL registers where the CPU has
     // them (the default), and AVX2 + FMA only.
     let mut runs = Vec::new();
@@ -148,6 +175,26 @@ fn compare(nets: &[Net], x: &[f64], e: &[f64], ts: f64, seed: f64) -> bool {
         } else {
             assert_eq!(bits(&s_fused), bits(&state0), "declined, state untouched");
             assert!(o_fused.iter().all(|&o| o == 7.0), "declined, out untouched");
+        }
+        let (mut r_fused, mut or_fused) = (vec![9.0; len], vec![7.0; n_out]);
+        let ran_rate = plan.output_and_rate(x, e, &state0, &mut or_fused, &mut r_fused);
+        assert_eq!(ran_rate, ran, "both modes run or decline alike");
+        if ran_rate {
+            assert_eq!(
+                bits(&or_fused),
+                bits(&or_gen),
+                "rate outputs (wide: {wide})"
+            );
+            assert_eq!(bits(&r_fused), bits(&r_gen), "rates (wide: {wide})");
+        } else {
+            assert!(
+                r_fused.iter().all(|&r| r == 9.0),
+                "declined, rates untouched"
+            );
+            assert!(
+                or_fused.iter().all(|&o| o == 7.0),
+                "declined, out untouched"
+            );
         }
         runs.push(ran);
     }
@@ -242,6 +289,13 @@ fn wrong_lengths_decline_and_touch_nothing() {
     assert!(!p.output_and_step(&x, &e, 1e-4, &mut state[..220], &mut out));
     assert!(!p.output_and_step(&x, &e, 1e-4, &mut state, &mut out[..2]));
     assert!(state.iter().all(|&v| v == 0.5) && out.iter().all(|&v| v == 7.0));
+    let mut rate = vec![9.0; 222];
+    assert!(!p.output_and_rate(&x[..11], &e, &state, &mut out, &mut rate));
+    assert!(!p.output_and_rate(&x, &e[..2], &state, &mut out, &mut rate));
+    assert!(!p.output_and_rate(&x, &e, &state[..220], &mut out, &mut rate));
+    assert!(!p.output_and_rate(&x, &e, &state, &mut out, &mut rate[..220]));
+    assert!(!p.output_and_rate(&x, &e, &state, &mut out[..2], &mut rate));
+    assert!(rate.iter().all(|&v| v == 9.0) && out.iter().all(|&v| v == 7.0));
 }
 
 #[test]

@@ -3,7 +3,7 @@
 //! direct formula; `JointGaussian`, `AnyBasis`), `network_output`,
 //! `frobenius_norm`, every learning law's `weight_rate` and `project`
 //! (including `AnyLaw` nesting), `RbfNet::{output, forward}` and
-//! `FusedNets::output_and_step`. A counting
+//! `FusedNets::{output_and_step, output_and_rate}`. A counting
 //! global allocator counts, per thread (so tests running in parallel do not
 //! see each other), the allocations made while enabled; a deliberate
 //! allocation shows that the counter can fail the test.
@@ -171,6 +171,8 @@ fn the_fused_pass_does_not_allocate() {
         let mut far = x;
         far[3] = 1e3;
         ran |= plan.output_and_step(&far, &[0.1, -0.2, 0.3], 1e-4, &mut state, &mut out);
+        let mut rate = [0.0; 222];
+        ran |= plan.output_and_rate(&x, &[0.1, -0.2, 0.3], &state, &mut out, &mut rate);
     });
     assert_eq!(n, 0);
     let _ = ran;
