@@ -5,9 +5,9 @@
 //! adaptive states. Run-time dispatched (`AnyBasis`/`AnyLaw`) and statically
 //! typed variants. Target: <= 100 ns median. The `*_sampled_step_*` benches
 //! time `evaluate_and_step` instead (what the sampled-data loop calls): the
-//! same work plus the forward-Euler update of the 222 states, fused (and
-//! through `Decentralized`'s fused step, all networks in one
-//! `rbf_net::FusedNets` call; `paper_sampled_step_unfused` has it off).
+//! same work plus the forward-Euler update of the 222 states. Both go
+//! through `Decentralized`'s fused step (all networks in one
+//! `rbf_net::FusedNets` call); the `paper_*_unfused` benches have it off.
 //!
 //! `cargo bench -p adaptive-ctrl --bench controller -- --warm-up-time 1 --measurement-time 3`
 

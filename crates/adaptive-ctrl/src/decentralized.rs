@@ -45,18 +45,19 @@ impl<C: JointController + ?Sized> JointController for Box<C> {
 /// the parts (part `i` at [`part_state_range`](Self::part_state_range)`(i)`);
 /// the summaries are the concatenation of the parts' summaries, likewise.
 ///
-/// `evaluate` zeroes the torque, then lets each part write its joints; it
-/// does not allocate (beyond what the parts do, which for [`NnAdaptive`](crate::NnAdaptive) is nothing).
+/// `evaluate` (unfused) zeroes the torque, then lets each part write its
+/// joints; it does not allocate (beyond what the parts do, which for [`NnAdaptive`](crate::NnAdaptive) is nothing).
 ///
 /// # The fused step
 ///
 /// If every part offers a [`FusedPart`] (the paper's two networks do) and
-/// their networks fit [`rbf_net::FusedNets`], `evaluate_and_step` runs all
-/// of them in one fused call instead of part by part: the same operations in
-/// the same order, so the same bits, about a quarter faster (see
-/// `docs/performance.md`). Where the fused networks decline (vector kernels
-/// off, an input outside the fast path's range) the step runs part by part.
-/// [`set_fused`](Self::set_fused) turns it off and on, to compare.
+/// their networks fit [`rbf_net::FusedNets`], `evaluate_and_step` and
+/// `evaluate` run all of them in one fused call instead of part by part: the
+/// same operations in the same order, so the same bits; a quarter to a third
+/// faster on the paper's controller (see `docs/performance.md`). Where the
+/// fused networks decline (vector kernels off, an input outside the fast
+/// path's range) the parts run one by one. [`set_fused`](Self::set_fused)
+/// turns it off and on, to compare.
 #[derive(Debug, Clone)]
 pub struct Decentralized<C> {
     dof: usize,
@@ -67,7 +68,7 @@ pub struct Decentralized<C> {
     summary_offsets: Vec<usize>,
     /// Union of the parts' joints, in part order.
     joints: Vec<usize>,
-    /// The fused sampled step, if every part qualifies (type docs).
+    /// The fused step and evaluation, if every part qualifies (type docs).
     fused: Option<FusedStep>,
 }
 
@@ -147,8 +148,8 @@ impl<C: JointController> Decentralized<C> {
         };
     }
 
-    /// Whether `evaluate_and_step` takes the fused step (type docs), where
-    /// the vector kernels run and the inputs are in range.
+    /// Whether `evaluate_and_step` and `evaluate` take the fused step (type
+    /// docs), where the vector kernels run and the inputs are in range.
     pub fn is_fused(&self) -> bool {
         self.fused.is_some()
     }

@@ -1,16 +1,18 @@
-//! The fused sampled step of a [`Decentralized`](crate::Decentralized)
-//! controller: every part's errors, PD and sliding terms in plain code, and
-//! all their networks in one call of [`rbf_net::FusedNets`].
+//! The fused sampled step and the fused continuous-time evaluation of a
+//! [`Decentralized`](crate::Decentralized) controller: every part's errors,
+//! PD and sliding terms in plain code, and all their networks in one call of
+//! [`rbf_net::FusedNets`].
 //!
 //! A part offers itself through
 //! [`JointController::fused_part`](crate::JointController::fused_part)
 //! ([`NnAdaptive`](crate::NnAdaptive) does when its network qualifies, see
 //! [`rbf_net::FusedNets`]); if every part does, `Decentralized` builds a
-//! [`FusedStep`] and its `evaluate_and_step` runs it. The step performs the
-//! operations of the parts' own `evaluate_and_step` in the same order, so it
-//! gives the same bits (tested), and falls back to them, having changed
-//! nothing in the state, whenever the fused networks decline (vector kernels
-//! off, an input outside the fast path's range).
+//! [`FusedStep`], and its `evaluate_and_step` and `evaluate` run it. Each
+//! performs the operations of the parts' own `evaluate_and_step` or
+//! `evaluate` in the same order, so it gives the same bits (tested), and
+//! falls back to them, having changed nothing in the state or the rates,
+//! whenever the fused networks decline (vector kernels off, an input
+//! outside the fast path's range).
 
 use rbf_net::{FusedNet, FusedNets, ScalarLeakage, SeparableGaussian};
 
