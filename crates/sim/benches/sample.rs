@@ -1,7 +1,8 @@
 //! Speed of the paper scenario's inner loop: one full sample (reference,
 //! paper controller, RK4 plant step, metrics recorder; target <= 150 ns), the
-//! parts of a sample, and the whole 60 s run (600,000 samples, metrics only;
-//! target <= 100 ms).
+//! controller and the plant step alone (issue #5's definition of a sample),
+//! the parts of a sample, and the whole 60 s run (600,000 samples, metrics
+//! only; target <= 100 ms).
 //!
 //! `cargo bench -p sim --bench sample -- --warm-up-time 1 --measurement-time 3`
 
@@ -91,6 +92,61 @@ fn one_sample(c: &mut Criterion) {
                 lp_n.step(black_box(&mut NullRecorder)).unwrap(),
                 StepResult::Sampled
             )
+        })
+    });
+}
+
+/// Issue #5 defines a sample as "controller + RK4 plant step": this times
+/// exactly that, the controller's `evaluate_and_step` on the plant state
+/// (the ideal plant's measurement) and one RK4 step of the plant with the
+/// torque held, with the paper path's reference read from a table computed
+/// beforehand (the whole 60 s run; at its end plant and controller start
+/// over). `sample/paper_nn_metrics` adds the reference, the runner's checks
+/// and the metrics.
+fn controller_and_plant(c: &mut Criterion) {
+    let (plant, path) = setup();
+    let cfg = LoopConfig::paper();
+    let n = cfg.n_samples as usize;
+    let mut table = vec![[0.0; 9]; n];
+    let mut p = [0.0; 3];
+    for (k, row) in table.iter_mut().enumerate() {
+        let (q, rest) = row.split_at_mut(3);
+        let (qd, qdd) = rest.split_at_mut(3);
+        path.sample(k as f64 * cfg.ts, q, qd, qdd, &mut p).unwrap();
+    }
+    let mut ctrl = controller(PaperVariant::Nn).unwrap();
+    let mut state0 = vec![0.0; ctrl.state_len()];
+    ctrl.init_state(&mut state0);
+    let mut state = state0.clone();
+    let mut rate = vec![0.0; state.len()];
+    let mut ode = PlantOde::new(&plant);
+    let mut rk4 = Rk4::new(6);
+    let x0 = [Q0[0], Q0[1], Q0[2], 0.0, 0.0, 0.0];
+    let mut x = x0;
+    let mut k = 0;
+    c.bench_function("sample/paper_controller_plant", |b| {
+        b.iter(|| {
+            if k == n {
+                (k, x) = (0, x0);
+                state.copy_from_slice(&state0);
+            }
+            let r = &table[k];
+            let (q, qd) = x.split_at(3);
+            ctrl.evaluate_and_step(
+                k as f64 * cfg.ts,
+                Measurement { q, qd },
+                Reference {
+                    q: &r[..3],
+                    qd: &r[3..6],
+                    qdd: &r[6..],
+                },
+                cfg.ts,
+                &mut state,
+                &mut ode.u,
+                &mut rate,
+            );
+            rk4.step(&mut ode, 0.0, cfg.ts, black_box(&mut x));
+            k += 1;
         })
     });
 }
@@ -200,5 +256,5 @@ fn paper_run(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, one_sample, parts, paper_run);
+criterion_group!(benches, one_sample, controller_and_plant, parts, paper_run);
 criterion_main!(benches);
