@@ -194,6 +194,7 @@ impl FusedNets {
     /// `e` and `out`: [`n_outputs`](Self::n_outputs), `state`: at least the
     /// end of the last network's weights). The caller then takes the general
     /// path. Does not allocate.
+    #[inline]
     pub fn output_and_step(
         &self,
         x: &[f64],
@@ -232,6 +233,7 @@ impl FusedNets {
     /// untouched) for the reasons of [`output_and_step`](Self::output_and_step);
     /// `rate` must be at least as long as `state` needs to be. Does not
     /// allocate.
+    #[inline]
     pub fn output_and_rate(
         &self,
         x: &[f64],
