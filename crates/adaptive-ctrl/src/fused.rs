@@ -97,6 +97,8 @@ pub(crate) struct FusedStep {
     sliding: [Option<SlidingPlan>; MAX_JOINTS],
     /// Every joint of the robot is driven by a part (no zeroing needed).
     covers_all: bool,
+    /// Joint `i` of the plan is joint `i` of the robot (the paper's case).
+    in_order: bool,
     /// Scratch: every part's network input, filtered error, network output
     /// and (per part) `|e_f|_1`.
     x: [f64; MAX_INPUTS],
@@ -168,6 +170,7 @@ impl FusedStep {
             joints,
             sliding,
             covers_all: covered.iter().all(|&c| c),
+            in_order: joints[..e_at].iter().enumerate().all(|(i, jp)| jp.j == i),
             x: [0.0; MAX_INPUTS],
             e_f: [0.0; MAX_JOINTS],
             r: [0.0; MAX_JOINTS],
@@ -261,21 +264,38 @@ impl FusedStep {
         }
         let n = self.n_joints;
         let (x, l1) = (&mut self.x, &mut self.l1);
-        for (jp, ef_out) in self.joints[..n].iter().zip(&mut self.e_f[..n]) {
-            let j = jp.j;
-            let e = meas.q[j] - reference.q[j];
-            let edot = meas.qd[j] - reference.qd[j];
-            let ef = filtered_error_scalar(e, edot, jp.lambda);
+        let mut joint = |jp: &JointPlan, ef_out: &mut f64, [q, qd, rq, rqd, rqdd]: [f64; 5]| {
+            let ef = filtered_error_scalar(q - rq, qd - rqd, jp.lambda);
             *ef_out = ef;
             // `0.0 + |e_f|` for the part's first joint, as the parts sum.
             let l1 = &mut l1[jp.part % MAX_JOINTS];
             let sum = if jp.first { 0.0 } else { *l1 };
             *l1 = sum + ef.abs();
             let [sq, sqd, sqdd, ssgn] = jp.slots;
-            x[sq % MAX_INPUTS] = reference.q[j];
-            x[sqd % MAX_INPUTS] = reference.qd[j];
-            x[sqdd % MAX_INPUTS] = reference.qdd[j];
-            x[ssgn % MAX_INPUTS] = sgn(meas.qd[j]);
+            x[sq % MAX_INPUTS] = rq;
+            x[sqd % MAX_INPUTS] = rqd;
+            x[sqdd % MAX_INPUTS] = rqdd;
+            x[ssgn % MAX_INPUTS] = sgn(qd);
+        };
+        let plan = self.joints[..n].iter().zip(&mut self.e_f[..n]);
+        let Measurement { q, qd } = meas;
+        let Reference {
+            q: rq,
+            qd: rqd,
+            qdd: rqdd,
+        } = reference;
+        if self.in_order && [q, qd, rq, rqd, rqdd].iter().all(|v| v.len() >= n) {
+            // Joint `i` of the plan is joint `i` (the paper's): read the
+            // slices in step, without an index (and its bounds check).
+            let values = q.iter().zip(qd).zip(rq).zip(rqd).zip(rqdd);
+            for ((jp, ef_out), ((((&q, &qd), &rq), &rqd), &rqdd)) in plan.zip(values) {
+                joint(jp, ef_out, [q, qd, rq, rqd, rqdd]);
+            }
+        } else {
+            for (jp, ef_out) in plan {
+                let j = jp.j;
+                joint(jp, ef_out, [q[j], qd[j], rq[j], rqd[j], rqdd[j]]);
+            }
         }
     }
 
@@ -286,17 +306,31 @@ impl FusedStep {
     #[inline(always)]
     fn network_and_sliding_torques(&self, state: &[f64], torque_out: &mut [f64]) {
         let n = self.n_joints;
-        let joints = self.joints[..n].iter().zip(&self.r[..n]);
-        for ((jp, &r), &ef) in joints.zip(&self.e_f[..n]) {
-            let mut u = -jp.k * ef - r;
-            if let Some((switch, eps_at)) = jp.sliding {
-                let sw = match switch {
-                    SwitchFn::Sign => sgn(ef),
-                    other => other.eval(ef),
-                };
-                u -= state[eps_at] * sw;
+        let torque = |jp: &JointPlan, r: f64, ef: f64| {
+            let u = -jp.k * ef - r;
+            match jp.sliding {
+                Some((switch, eps_at)) => {
+                    let sw = match switch {
+                        SwitchFn::Sign => sgn(ef),
+                        other => other.eval(ef),
+                    };
+                    u - state[eps_at] * sw
+                }
+                None => u,
             }
-            torque_out[jp.j] = u;
+        };
+        let joints = self.joints[..n]
+            .iter()
+            .zip(&self.r[..n])
+            .zip(&self.e_f[..n]);
+        if self.in_order && torque_out.len() >= n {
+            for (((jp, &r), &ef), u) in joints.zip(torque_out.iter_mut()) {
+                *u = torque(jp, r, ef);
+            }
+        } else {
+            for ((jp, &r), &ef) in joints {
+                torque_out[jp.j] = torque(jp, r, ef);
+            }
         }
     }
 }
