@@ -83,7 +83,7 @@ struct SlidingPlan {
 /// The plan and the scratch are fixed-size arrays inside the struct rather
 /// than vectors: the step reads them at constant offsets from one pointer,
 /// with no pointers or lengths to reload and, through the masked indices, no
-/// bounds checks (464 -> about 400 instructions of glue a paper step).
+/// bounds checks (glue of a paper step: 464 -> 374 instructions).
 #[derive(Debug, Clone)]
 pub(crate) struct FusedStep {
     nets: FusedNets,

@@ -302,9 +302,9 @@ mod avx {
     use crate::fast::avx2::{kernels_v, row_vecs};
 
     /// The outlined compilations of [`run`]: one per instruction set and
-    /// mode. The weights come in as slices so that the compiler knows they
-    /// alias nothing else (raw pointers here cost about 3 ns a step: the
-    /// tables' loads could no longer pass the weights' stores).
+    /// mode. They take the weights as the slices whose lengths the entry
+    /// points checked, and hand `run` raw pointers, so that one source
+    /// serves both modes (the step writes in place, the rates elsewhere).
     macro_rules! compilation {
         ($(#[$doc:meta])* $features:literal, $step:ident, $rate:ident) => {
             $(#[$doc])*
@@ -597,8 +597,9 @@ mod avx {
         let n = 44 * NG;
         debug_assert_eq!(NG, net.n_groups);
         let e = &e[net.e_at..net.e_at + M];
-        // The entry points checked this; restating it lets the compiler fold
-        // the weights' addresses (about 1 ns a step, measured).
+        // The entry points checked this. Restating it (as slicing the
+        // weights used to) gave back about 1 ns of the kernel's time,
+        // measured; presumably the compiler then folds the addresses.
         assert!(net.w_at + M * n <= io.len, "FusedNets: weights in range");
         let out = &mut out[net.e_at..net.e_at + M];
         let c = match net.law.leakage {
