@@ -1,4 +1,5 @@
-//! `cargo xtask ci`: the same steps as `.ci/run`, stopping at the first failure.
+//! `cargo xtask ci`: the same steps as `.ci/run`, stopping at the first
+//! failure: the cargo steps below, then `cargo xtask asm`.
 
 use std::process::{Command, ExitCode};
 
@@ -16,7 +17,7 @@ const STEPS: &[&[&str]] = &[
     &["test", "--workspace"],
 ];
 
-/// Run every step; report the first that fails.
+/// Run every step, then the `asm` check; report the first that fails.
 pub fn run() -> ExitCode {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
     for step in STEPS {
@@ -36,5 +37,5 @@ pub fn run() -> ExitCode {
             }
         }
     }
-    ExitCode::SUCCESS
+    crate::asm::run()
 }

@@ -31,8 +31,9 @@
 //! operations stay 256-bit wide, so the bits are the same (tested). Keep
 //! the kernel free of large zero-initialized arrays: with AVX-512 enabled
 //! the compiler clears them with 512-bit stores, which made the time vary
-//! from 94 to 153 ns in an earlier version (`objdump -d` of `run_wide`
-//! should show no `zmm`).
+//! from 94 to 153 ns in an earlier version. `cargo xtask asm` (run by CI)
+//! checks that the release build's `step_wide` and `rate_wide` use no `zmm`
+//! register.
 
 use crate::basis::SeparableGaussian;
 use crate::fast::Group;
