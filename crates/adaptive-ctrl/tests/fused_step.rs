@@ -2,10 +2,12 @@
 //! one `rbf_net::FusedNets` call) gives, bit for bit, the torque and the
 //! stepped state of the parts run one by one (`set_fused(false)`), sample
 //! after sample, and its fused `evaluate` the torque and the state rates of
-//! the parts' `evaluate` (and the same torque as the step): for the paper's `nn` and `nn-plain` controllers, for other
-//! leakage laws (sigma-modification, gradient), parts with and without the
-//! sliding term, boundary-layer switches (saturation, tanh), a joint that no
-//! part drives, and references outside the fused kernel's range (where it
+//! the parts' `evaluate` (and the same torque as the step): for the paper's
+//! `nn` and `nn-plain` controllers (whose joints are in order, so the step
+//! walks the slices in step), for other leakage laws (sigma-modification,
+//! gradient) on joints out of order, parts with and without the sliding
+//! term, boundary-layer switches (saturation, tanh), a joint that no part
+//! drives, and references outside the fused kernel's range (where it
 //! declines and the parts run). Which controllers take the fused step is
 //! checked too.
 
