@@ -21,6 +21,11 @@ const WIDE: &[&str] = &[
 
 /// Build, disassemble, check; report what is wrong.
 pub fn run() -> ExitCode {
+    if !cfg!(target_arch = "x86_64") {
+        // The kernel (and its wide compilations) exist only on x86-64.
+        eprintln!("cargo xtask asm: not an x86-64 host, nothing to check");
+        return ExitCode::SUCCESS;
+    }
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
     eprintln!("== cargo build --release -p sim --bin sim");
     let built = Command::new(&cargo)
