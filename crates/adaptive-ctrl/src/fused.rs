@@ -78,12 +78,14 @@ struct SlidingPlan {
     eps_at: usize,
 }
 
-/// The fused sampled step of a whole decentralized controller (module docs).
+/// The fused sampled step and evaluation of a whole decentralized controller
+/// (module docs).
 ///
 /// The plan and the scratch are fixed-size arrays inside the struct rather
 /// than vectors: the step reads them at constant offsets from one pointer,
 /// with no pointers or lengths to reload and, through the masked indices, no
-/// bounds checks (glue of a paper step: 464 -> 374 instructions).
+/// bounds checks (with the in-order loops below, the glue of a paper step
+/// went from 464 to 374 instructions).
 #[derive(Debug, Clone)]
 pub(crate) struct FusedStep {
     nets: FusedNets,
