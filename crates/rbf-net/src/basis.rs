@@ -381,8 +381,9 @@ struct InputBlock {
     means: Vec<f64>,
     /// `-(1/(2 s_ij^2))`.
     neg_inv: Vec<f64>,
-    /// `Y` rows for `x_i = -1, 0, 1` by the direct formula, each padded with
-    /// zeros to `stride` (a multiple of four, for whole-vector loads).
+    /// `Y` rows for `x_i = -1, 0, 1`, each padded with zeros to `stride` (a
+    /// multiple of four, for whole-vector loads): the fast path's rows where
+    /// it applies at that `x`, else the direct formula's.
     cached: Vec<f64>,
     /// Row stride of `cached`.
     stride: usize,
@@ -400,16 +401,26 @@ impl InputBlock {
         let neg_inv: Vec<f64> = widths.iter().map(|&s| neg_inv_two_s2(s)).collect();
         let n = means.len();
         let stride = n.div_ceil(4) * 4;
+        let fast = FastInput::detect(means, widths, neg_inv[0]);
+        // What the evaluation would compute at x: the fast path where it
+        // applies, else the direct formula. So a copy and a computation give
+        // the same bits, and a kernel that computes every row (`FusedNets`)
+        // agrees with one that copies.
         let mut cached = vec![0.0; 3 * stride];
         for (row, x) in cached.chunks_exact_mut(stride).zip([-1.0, 0.0, 1.0]) {
-            for ((o, &c), &k) in row.iter_mut().zip(means).zip(&neg_inv) {
-                *o = gauss(x, c, k);
+            match fast.as_ref().and_then(|f| Some((f, f.arguments(x)?))) {
+                Some((f, (ta, tb))) => f.row(exp_kernel(ta), exp_kernel(tb), &mut row[..n]),
+                None => {
+                    for ((o, &c), &k) in row.iter_mut().zip(means).zip(&neg_inv) {
+                        *o = gauss(x, c, k);
+                    }
+                }
             }
         }
         InputBlock {
             offset,
             means: means.to_vec(),
-            fast: FastInput::detect(means, widths, neg_inv[0]),
+            fast,
             neg_inv,
             cached,
             stride,
@@ -575,8 +586,9 @@ impl LaneTables {
 /// For each input, the first of these that applies:
 ///
 /// 1. **Cached rows.** If `x_i` is exactly `-1.0`, `0.0` or `1.0` (the values
-///    of `sgn(qd)`), the row computed at construction by the direct formula is
-///    copied (bit-identical to the direct formula).
+///    of `sgn(qd)`), the row computed at construction is copied: the fast
+///    path's row where that path applies at `x_i`, else the direct
+///    formula's. A copy therefore has the bits a computation would have.
 /// 2. **Fast path** (evenly spaced means, one width, at most 32 Gaussians, a
 ///    grid no wider than about `7 s`, `x_i` within about `4 s sqrt(2)` of the
 ///    first mean; detected at construction, see `crate::fast`): with
@@ -788,12 +800,11 @@ impl SeparableGaussian {
         &self.groups
     }
 
-    /// For the fused kernels: input `i`'s fast-path data (if it qualifies)
-    /// and its three cached rows (`x_i = -1, 0, 1`, each padded with zeros
-    /// to a multiple of four).
-    pub(crate) fn input_tables(&self, i: usize) -> (Option<&FastInput>, &[f64]) {
-        let b = &self.inputs[i];
-        (b.fast.as_ref(), &b.cached)
+    /// For the fused kernels: input `i`'s fast-path data, if it qualifies.
+    /// (They compute the rows of `-1`, `0` and `1` too: the cached rows hold
+    /// the same bits.)
+    pub(crate) fn input_fast(&self, i: usize) -> Option<&FastInput> {
+        self.inputs[i].fast.as_ref()
     }
 
     /// [`Basis::eval`] in portable code (the reference for the vector lanes).

@@ -16,7 +16,11 @@
 //! it performs exactly the IEEE operations of the two calls, in the same
 //! order, and gives the same bits (tested); it also evaluates the
 //! exponentials of every network before the first weight pass, and does the
-//! work of several networks in one call.
+//! work of several networks in one call. It computes the rows of the inputs
+//! `-1`, `0` and `1` (the values of `sgn(qd)`) like any other, which the
+//! basis copies from its cache: the cache holds the same bits, and a copy
+//! chosen per row was a branch per row, which cost more than the
+//! arithmetic (80.0 -> 74.2 ns on the paper's networks without it).
 //!
 //! It covers what the paper needs and declines everything else, which then
 //! takes the general path: [`SeparableGaussian`] bases whose every input
@@ -49,9 +53,8 @@ const MAX_NET_GROUPS: usize = 4;
 const MAX_GROUPS: usize = 8;
 /// Most outputs of one network.
 const MAX_OUTPUTS: usize = 2;
-/// Per input: `g_j` padded to 12, then the cached rows for `x = -1, 0, 1`,
-/// each padded to 12.
-const TABLE: usize = 48;
+/// Per input: `g_j` padded to 12.
+const TABLE: usize = 12;
 
 /// One network of a [`FusedNets`].
 #[derive(Debug, Clone, Copy)]
@@ -140,13 +143,11 @@ impl FusedNets {
                 return None;
             }
             for i in 0..n_in {
-                let (fast, cached) = b.input_tables(i);
-                let fast = fast?;
-                if fast.n != FUSED_PER_INPUT || fast.g.len() != 12 || cached.len() != 36 {
+                let fast = b.input_fast(i)?;
+                if fast.n != FUSED_PER_INPUT || fast.g.len() != TABLE {
                     return None;
                 }
                 plan.tables.extend_from_slice(&fast.g);
-                plan.tables.extend_from_slice(cached);
             }
             let n_basis = n_in * FUSED_PER_INPUT;
             debug_assert_eq!(crate::Basis::n_basis(b), n_basis);
@@ -394,12 +395,10 @@ mod avx {
         // weights at `w` and `op` were checked by the entry points, and
         // `FusedNets::new` guarantees the plan's shapes (below).
         unsafe {
-            // Not zero-initialized (that would be 48 vector stores a call):
+            // Not zero-initialized (that would be 16 vector stores a call):
             // entries `0..groups.len()` are written below, and only those are
             // read (`Kernels`).
-            let mut xs = [const { MaybeUninit::<__m256d>::uninit() }; MAX_GROUPS];
             let mut ab = [const { MaybeUninit::<(__m256d, __m256d)>::uninit() }; MAX_GROUPS];
-            let mut cached = [0u32; MAX_GROUPS];
             let mut ok = true;
             for (gi, g) in p.groups.iter().enumerate() {
                 // Four scalar loads: the caller has usually just stored the
@@ -410,19 +409,17 @@ mod avx {
                 let xg = &x[4 * gi..4 * gi + 4];
                 let ld = |l: usize| core::ptr::read_volatile(&xg[l]);
                 let xv = _mm256_setr_pd(ld(0), ld(1), ld(2), ld(3));
-                let (a, b, gate, c) = kernels_v(g, xv);
-                ok &= (gate | c) == 0b1111;
-                xs[gi].write(xv);
+                // Every row is computed, those of -1, 0 and 1 included (the
+                // basis's cached rows hold the same bits): no branch per row.
+                let (a, b, gate, _) = kernels_v(g, xv);
+                ok &= gate == 0b1111;
                 ab[gi].write((a, b));
-                cached[gi] = c;
             }
             if !ok {
                 return false;
             }
             let k = Kernels {
-                xs: &xs,
                 ab: &ab,
-                cached: &cached,
                 tables: &p.tables,
             };
             for net in &p.nets {
@@ -459,13 +456,11 @@ mod avx {
         len: usize,
     }
 
-    /// What the first phase computed, per group of four inputs.
-    /// `xs` and `ab` are initialized for the groups `0..groups.len()` of the
-    /// plan, which are the only ones read.
+    /// What the first phase computed, per group of four inputs: `ab` is
+    /// initialized for the groups `0..groups.len()` of the plan, which are
+    /// the only ones read.
     struct Kernels<'a> {
-        xs: &'a [MaybeUninit<__m256d>; MAX_GROUPS],
         ab: &'a [MaybeUninit<(__m256d, __m256d)>; MAX_GROUPS],
-        cached: &'a [u32; MAX_GROUPS],
         tables: &'a [f64],
     }
 
@@ -484,34 +479,16 @@ mod avx {
     }
 
     /// The three vectors of row `L` of a group (input `4 gi + L`, `t` the
-    /// group's four tables, `xs`, `(a, b)` and `cached` its first-phase
-    /// results): the cached row for `x = -1, 0, 1`, else `A B^j g_j` exactly
-    /// as the basis forms it.
+    /// group's four tables, `(a, b)` its kernels): `A B^j g_j` exactly as
+    /// the basis forms it.
     #[inline(always)]
     unsafe fn row<const L: usize>(
         t: &[f64; 4 * TABLE],
-        xs: __m256d,
         (a, b): (__m256d, __m256d),
-        cached: u32,
     ) -> [__m256d; 3] {
-        // SAFETY: input L's table is `t[L TABLE..(L + 1) TABLE]`: g_j at
-        // 0..12, the cached rows at 12..48; value intrinsics otherwise.
-        unsafe {
-            let t = t.as_ptr().add(L * TABLE);
-            if cached >> L & 1 != 0 {
-                let mut xv = [0.0; 4];
-                _mm256_storeu_pd(xv.as_mut_ptr(), xs);
-                // x is -1, 0 or 1 (either zero): rows -1, 0, 1.
-                let c = t.add(12 + 12 * ((xv[L] + 1.0) as usize).min(2));
-                [
-                    _mm256_loadu_pd(c),
-                    _mm256_loadu_pd(c.add(4)),
-                    _mm256_loadu_pd(c.add(8)),
-                ]
-            } else {
-                row_vecs::<3>(t, lane::<L>(a), lane::<L>(b))
-            }
-        }
+        // SAFETY: input L's `g_j` are `t[L TABLE..(L + 1) TABLE]`; value
+        // intrinsics otherwise.
+        unsafe { row_vecs::<3>(t.as_ptr().add(L * TABLE), lane::<L>(a), lane::<L>(b)) }
     }
 
     /// `[a1, a2, a3, b0]`.
@@ -645,22 +622,22 @@ mod avx {
                     .expect("FusedNets::new: four tables per group");
                 // SAFETY: `gi` is a group of the plan, written in the first
                 // phase (`Kernels`).
-                let (xs, ab, c) = (k.xs[gi].assume_init(), k.ab[gi].assume_init(), k.cached[gi]);
+                let ab = k.ab[gi].assume_init();
                 let o = 44 * q;
                 // The rows start at lanes 0, 3, 2 and 1 of chunks 0, 2, 5
                 // and 8; each is consumed as soon as its chunks are formed
                 // (fewer live registers). Rows are three vectors, the last
                 // one's fourth lane unused.
-                let r0 = row::<0>(t, xs, ab, c);
+                let r0 = row::<0>(t, ab);
                 chunk::<M, LEAK, 0, MODE>(r0[0], wp, op, n, o, &f, &mut acc);
                 chunk::<M, LEAK, 1, MODE>(r0[1], wp, op, n, o + 4, &f, &mut acc);
-                let r1 = row::<1>(t, xs, ab, c);
+                let r1 = row::<1>(t, ab);
                 // [r0_8, r0_9, r0_10, r1_0]
                 let y = _mm256_blend_pd::<0b1000>(r0[2], _mm256_permute4x64_pd::<0x00>(r1[0]));
                 chunk::<M, LEAK, 2, MODE>(y, wp, op, n, o + 8, &f, &mut acc);
                 chunk::<M, LEAK, 3, MODE>(shift1(r1[0], r1[1]), wp, op, n, o + 12, &f, &mut acc);
                 chunk::<M, LEAK, 0, MODE>(shift1(r1[1], r1[2]), wp, op, n, o + 16, &f, &mut acc);
-                let r2 = row::<2>(t, xs, ab, c);
+                let r2 = row::<2>(t, ab);
                 // [r1_9, r1_10, r2_0, r2_1]
                 let y = _mm256_permute2f128_pd::<0x20>(
                     _mm256_permute4x64_pd::<0b00_00_10_01>(r1[2]),
@@ -671,7 +648,7 @@ mod avx {
                 chunk::<M, LEAK, 2, MODE>(y, wp, op, n, o + 24, &f, &mut acc);
                 let y = _mm256_permute2f128_pd::<0x21>(r2[1], r2[2]);
                 chunk::<M, LEAK, 3, MODE>(y, wp, op, n, o + 28, &f, &mut acc);
-                let r3 = row::<3>(t, xs, ab, c);
+                let r3 = row::<3>(t, ab);
                 // [r2_10, r3_0, r3_1, r3_2]
                 let y = shift3(_mm256_permute4x64_pd::<0b10_00_00_00>(r2[2]), r3[0]);
                 chunk::<M, LEAK, 0, MODE>(y, wp, op, n, o + 32, &f, &mut acc);

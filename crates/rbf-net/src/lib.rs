@@ -21,7 +21,8 @@
 //! each such input from two exponentials, `y_j = A B^j g_j` with `g_j`
 //! precomputed, instead of one `exp` per Gaussian, staying within `1e-13`
 //! relative of the direct formula; inputs equal to `-1`, `0` or `1`
-//! (`sgn(qd)`) copy rows cached at construction. Where the CPU has AVX2 and
+//! (`sgn(qd)`) copy rows cached at construction (with the bits the
+//! evaluation would compute). Where the CPU has AVX2 and
 //! FMA (detected at run time) the kernels of four inputs share a vector and
 //! rows are formed four Gaussians at a time, and the weight passes (output,
 //! output + rate, output + Euler step) run on AVX2 + FMA lanes, two output

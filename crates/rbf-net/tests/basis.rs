@@ -1,5 +1,6 @@
 //! Law checked: every basis evaluates the Gaussians it is defined by.
-//! - The fast SeparableGaussian evaluation (cached sgn rows, the two-exponential
+//! - The fast SeparableGaussian evaluation (cached sgn rows with the bits of
+//!   the evaluation, the two-exponential
 //!   fast path in vector lanes, the scalar recurrence with Taylor kernels)
 //!   stays within 1e-13 relative (plus a
 //!   1e-300 absolute floor for underflowing values) of the direct formula
@@ -258,14 +259,14 @@ fn paper_basis_shape_means_widths() {
 fn paper_basis_golden_values() {
     // Independent values: at x = 0 the Gaussian with mean c is exp(-c^2 / 18);
     // c = 0 gives 1, c = +-3 gives exp(-1/2), c = +-5 gives exp(-25/18).
-    // x = 0 is a cached value (direct formula); the other inputs take the
-    // fast path, checked to 1e-14 relative (the documented bound is 1e-13).
+    // Every input takes the fast path (x = 0 through its cached row),
+    // checked to 1e-14 relative (the documented bound is 1e-13).
     let rel = |a: f64, b: f64| (a - b).abs() <= 1e-14 * b;
     let b = SeparableGaussian::paper(4);
     let x = [0.0, 0.5, 2.25, -3.0];
     let mut y = vec![0.0; 44];
     b.eval(&x, &mut y);
-    assert_eq!(y[5], 1.0);
+    assert!(rel(y[5], 1.0));
     assert!(rel(y[2], 0.606_530_659_712_633_4));
     assert!(rel(y[8], 0.606_530_659_712_633_4));
     assert!(rel(y[0], 0.249_352_208_777_296_2));
@@ -279,14 +280,36 @@ fn paper_basis_golden_values() {
 }
 
 #[test]
-fn sgn_values_hit_the_cache_and_match_direct() {
+fn sgn_values_hit_the_cache_with_the_bits_of_the_evaluation() {
+    // The rows of -1, 0 and 1 are cached at construction with the bits the
+    // evaluation would compute: the fast path's where it applies (the
+    // paper's grid), so within its accuracy of the direct formula (and
+    // `fused_nets.rs` checks bit for bit that a kernel computing these rows
+    // agrees with the copies); the direct formula's bits where it does not.
     let b = SeparableGaussian::paper(2);
     for x in [-1.0, 0.0, -0.0, 1.0] {
         let mut y = vec![0.0; 22];
         b.eval(&[x, x], &mut y);
         for (j, &v) in y.iter().enumerate() {
             let c = (j % 11) as f64 - 5.0;
-            assert_eq!(v.to_bits(), direct(x, c, 3.0).to_bits());
+            assert!(close(v, direct(x, c, 3.0)), "x = {x}, j = {j}");
+        }
+    }
+    let bits = |x: f64| {
+        let mut y = vec![0.0; 22];
+        b.eval(&[x, x], &mut y);
+        y.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+    };
+    assert_eq!(bits(-0.0), bits(0.0), "-0 is 0");
+    // Unevenly spaced means: no fast path, the direct formula bit for bit.
+    let means = vec![-4.0, -1.5, 0.25, 2.0, 5.0];
+    let b = SeparableGaussian::new(vec![means.clone()], vec![vec![2.0; 5]]).unwrap();
+    assert!(!b.is_fast(0));
+    for x in [-1.0, 0.0, 1.0] {
+        let mut y = vec![0.0; 5];
+        b.eval(&[x], &mut y);
+        for (&v, &c) in y.iter().zip(&means) {
+            assert_eq!(v.to_bits(), direct(x, c, 2.0).to_bits(), "x = {x}, c = {c}");
         }
     }
 }

@@ -5,12 +5,15 @@
 //! `Basis::eval` followed by `LearningLaw::output_and_rate` (the paper's two
 //! networks and other shapes it accepts: 4 to 16 inputs, one or two outputs,
 //! the three leakage laws, other grids of eleven Gaussians), for inputs
-//! anywhere in the fast path's range and the cached values -1, 0, 1 and -0.
+//! anywhere in the fast path's range and the cached values -1, 0, 1 and -0
+//! (whose rows the kernel computes and the general path copies).
 //! When it declines (an input out of range or not finite, wrong lengths, the
 //! vector kernels off) it returns `false` and touches nothing; and its
 //! constructor declines every configuration it does not cover. Both of its
 //! compilations (AVX2 + FMA, and with the AVX-512F/VL registers) are
 //! checked.
+
+use std::sync::{RwLock, RwLockReadGuard};
 
 use faer::{MatMut, MatRef};
 use proptest::prelude::*;
@@ -214,6 +217,17 @@ fn vector_cpu() -> bool {
     }
 }
 
+/// The vector kernels' switch is process-wide. The test that flips it holds
+/// this lock for writing; the tests that expect the fused path to run (and
+/// both compilations to agree on running) hold it for reading, so the
+/// switch cannot move during one of their cases.
+static SWITCH: RwLock<()> = RwLock::new(());
+
+/// A read guard on [`SWITCH`] (a panicking holder does not matter here).
+fn switch_held() -> RwLockReadGuard<'static, ()> {
+    SWITCH.read().unwrap_or_else(|e| e.into_inner())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(300))]
 
@@ -225,10 +239,10 @@ proptest! {
         seed in 0.01..1.0f64,
         kind in 0u8..3,
     ) {
+        let _switch = switch_held();
         let ran = compare(&paper_nets(kind), &x, &e, ts, seed);
         // Every input above is inside the fast range: the fused path runs
-        // wherever the vector kernels do (another test may switch them off
-        // for a moment; both paths give the same bits).
+        // wherever the vector kernels do.
         prop_assert!(ran || !vector_cpu() || !rbf_net::vector_kernels());
     }
 
@@ -258,6 +272,7 @@ proptest! {
         let n_x: usize = nets.iter().map(|n| n.basis.n_inputs()).sum();
         let n_e: usize = nets.iter().map(|n| n.m).sum();
         let x: Vec<f64> = xs[..n_x].iter().map(|u| lo + span * (0.5 + u / 3.0)).collect();
+        let _switch = switch_held();
         let ran = compare(&nets, &x, &e[..n_e], 1e-3, seed);
         prop_assert!(ran || !vector_cpu() || !rbf_net::vector_kernels());
     }
@@ -270,6 +285,7 @@ proptest! {
     ) {
         let mut x = x;
         x[which] = bad;
+        let _switch = switch_held();
         let ran = compare(&paper_nets(0), &x, &[0.1, -0.2, 0.3], 1e-4, 0.5);
         prop_assert!(!ran);
     }
@@ -344,13 +360,14 @@ fn the_constructor_declines_what_it_does_not_cover() {
 
 #[test]
 fn with_the_vector_kernels_off_it_declines() {
-    // Flipping the process-wide switch is harmless for the other tests of
-    // this binary: both paths give the same bits (and they accept either).
+    // The switch is process-wide: hold `SWITCH` while it is off.
     let nets = paper_nets(0);
     let x: Vec<f64> = (0..12).map(|i| 0.1 * i as f64 - 0.55).collect();
+    let switch = SWITCH.write().unwrap_or_else(|e| e.into_inner());
     rbf_net::set_vector_kernels(false);
     let ran = compare(&nets, &x, &[0.1, -0.2, 0.3], 1e-4, 0.5);
     rbf_net::set_vector_kernels(true);
+    drop(switch);
     assert!(!ran);
     assert_eq!(
         compare(&nets, &x, &[0.1, -0.2, 0.3], 1e-4, 0.5),
