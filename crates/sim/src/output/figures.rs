@@ -78,6 +78,70 @@ struct Panel {
     equal_aspect: bool,
 }
 
+/// A corner of a panel's plotting area, for its legend.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Corner {
+    UpperRight,
+    UpperLeft,
+    LowerRight,
+    LowerLeft,
+}
+
+impl Corner {
+    /// In order of preference when several are equally free.
+    const ALL: [Corner; 4] = [
+        Corner::UpperRight,
+        Corner::UpperLeft,
+        Corner::LowerRight,
+        Corner::LowerLeft,
+    ];
+
+    fn position(self) -> SeriesLabelPosition {
+        match self {
+            Corner::UpperRight => SeriesLabelPosition::UpperRight,
+            Corner::UpperLeft => SeriesLabelPosition::UpperLeft,
+            Corner::LowerRight => SeriesLabelPosition::LowerRight,
+            Corner::LowerLeft => SeriesLabelPosition::LowerLeft,
+        }
+    }
+}
+
+/// The corner whose legend box (`fw` x `fh`, fractions of the plotting
+/// area) covers the fewest points of `lines` drawn on `[x0, x1] x [y0, y1]`;
+/// ties go to the earlier corner of [`Corner::ALL`] (upper right first).
+fn legend_corner(
+    lines: &[Line],
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+    fw: f64,
+    fh: f64,
+) -> Corner {
+    let mut count = [0usize; 4];
+    for line in lines {
+        for (&x, &y) in line.xs.iter().zip(&line.ys) {
+            let (u, v) = ((x - x0) / (x1 - x0), (y - y0) / (y1 - y0));
+            if !(u.is_finite() && v.is_finite()) {
+                continue;
+            }
+            let (right, left) = (u >= 1.0 - fw, u <= fw);
+            let (upper, lower) = (v >= 1.0 - fh, v <= fh);
+            for (c, hit) in
+                count
+                    .iter_mut()
+                    .zip([right && upper, left && upper, right && lower, left && lower])
+            {
+                *c += usize::from(hit);
+            }
+        }
+    }
+    // `min_by_key` keeps the first of equal minima.
+    Corner::ALL
+        .into_iter()
+        .zip(count)
+        .min_by_key(|&(_, c)| c)
+        .map_or(Corner::UpperRight, |(corner, _)| corner)
+}
+
 fn draw_err<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> SimError {
     SimError::Io(std::io::Error::other(format!("drawing a figure: {e}")))
 }
@@ -213,9 +277,29 @@ where
             .label(line.label.as_str())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], style));
     }
+    // The legend goes to the corner its box hides the least data in (its
+    // size estimated from the labels: 13 px text, 22 px line samples).
+    let (w, h) = area.dim_in_pixel();
+    let plot_w = (w.saturating_sub(70 + 16)).max(1) as f64;
+    let plot_h = (h.saturating_sub(38 + 16 + 25)).max(1) as f64;
+    let longest = p
+        .lines
+        .iter()
+        .map(|l| l.label.chars().count())
+        .max()
+        .unwrap_or(0);
+    let box_w = 50.0 + 7.5 * longest as f64;
+    let box_h = 12.0 + 19.0 * p.lines.len() as f64;
+    let corner = legend_corner(
+        &p.lines,
+        (x0, x1),
+        (y0, y1),
+        (box_w / plot_w).min(0.5),
+        (box_h / plot_h).min(0.5),
+    );
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
+        .position(corner.position())
         .background_style(WHITE.mix(0.85))
         .border_style(RGBColor(160, 160, 160))
         .label_font(("sans-serif", 13))
@@ -654,6 +738,35 @@ mod tests {
         // A genuine small tick on a small axis keeps its value.
         assert_ne!(tick_on(1e-8, 0.0, 5e-8), "0");
         assert_ne!(tick_on(0.05, -0.2, 0.2), "0");
+    }
+
+    #[test]
+    fn legends_go_to_the_freest_corner() {
+        let line = |xs: Vec<f64>, ys: Vec<f64>| Line {
+            label: "l".into(),
+            xs,
+            ys,
+            style: Style::Index(0),
+        };
+        let r = (0.0, 1.0);
+        // A rising line fills the lower left and the upper right.
+        let t: Vec<f64> = (0..=100).map(|i| f64::from(i) / 100.0).collect();
+        let rising = [line(t.clone(), t.clone())];
+        assert_eq!(legend_corner(&rising, r, r, 0.3, 0.2), Corner::UpperLeft);
+        // Data in every corner but the lower right.
+        let busy = [
+            line(t.clone(), t.clone()),
+            line(vec![0.05, 0.1], vec![0.95, 0.9]),
+        ];
+        assert_eq!(legend_corner(&busy, r, r, 0.3, 0.2), Corner::LowerRight);
+        // Nothing in any corner (or no finite data): upper right.
+        let flat = [line(t.clone(), vec![0.5; t.len()])];
+        assert_eq!(legend_corner(&flat, r, r, 0.3, 0.2), Corner::UpperRight);
+        let nan = [line(vec![f64::NAN; 3], vec![1.0; 3])];
+        assert_eq!(legend_corner(&nan, r, r, 0.3, 0.2), Corner::UpperRight);
+        // A falling line: the upper right is free.
+        let falling = [line(t.clone(), t.iter().map(|v| 1.0 - v).collect())];
+        assert_eq!(legend_corner(&falling, r, r, 0.3, 0.2), Corner::UpperRight);
     }
 
     #[test]
