@@ -707,8 +707,9 @@ pub fn write_figures(
 
 #[cfg(test)]
 mod tests {
-    // Law: neighbouring tick labels on any axis are distinct, and the
-    // padded range always contains the data and is never empty.
+    // Law: neighbouring tick labels on any axis are distinct, the padded
+    // range always contains the data and is never empty, and a legend goes
+    // to the corner where its box covers the fewest points.
     use super::*;
 
     #[test]
