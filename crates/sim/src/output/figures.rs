@@ -279,9 +279,8 @@ where
     }
     // The legend goes to the corner its box hides the least data in (its
     // size estimated from the labels: 13 px text, 22 px line samples).
-    let (w, h) = area.dim_in_pixel();
-    let plot_w = (w.saturating_sub(70 + 16)).max(1) as f64;
-    let plot_h = (h.saturating_sub(38 + 16 + 25)).max(1) as f64;
+    let (plot_w, plot_h) = chart.plotting_area().dim_in_pixel();
+    let (plot_w, plot_h) = (plot_w.max(1) as f64, plot_h.max(1) as f64);
     let longest = p
         .lines
         .iter()
