@@ -8,7 +8,9 @@
 //! [`count_allocs`] closure runs, so tests running in parallel in one test
 //! binary (cargo runs them on several threads) never see each other's
 //! allocations; the allocator itself forwards every call unchanged to the
-//! system allocator.
+//! system allocator. Code that starts threads of its own is measured with
+//! [`count_allocs_all_threads`] instead, which counts the whole process (a
+//! test target of its own, with one test).
 //!
 //! A test target installs it once and then measures closures:
 //!
@@ -28,6 +30,11 @@
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Every allocation of the process, on any thread (for
+/// [`count_allocs_all_threads`]).
+static ALL: AtomicU64 = AtomicU64::new(0);
 
 thread_local! {
     static ON: Cell<bool> = const { Cell::new(false) };
@@ -37,6 +44,7 @@ thread_local! {
 /// Count one allocation if this thread is measuring. `try_with`: the
 /// allocator may run while the thread's locals are being torn down.
 fn note() {
+    ALL.fetch_add(1, Ordering::Relaxed);
     let _ = ON.try_with(|on| {
         if on.get() {
             let _ = COUNT.try_with(|c| c.set(c.get() + 1));
@@ -51,8 +59,8 @@ fn note() {
 pub struct Counting;
 
 // SAFETY: every method forwards to the system allocator with the caller's
-// arguments; the counting touches only thread-local `Cell`s and never
-// allocates.
+// arguments; the counting touches only thread-local `Cell`s and a static
+// atomic, and never allocates.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         note();
@@ -85,4 +93,15 @@ pub fn count_allocs(f: impl FnOnce()) -> u64 {
     let after = COUNT.with(Cell::get);
     ON.with(|on| on.set(was_on));
     after - before
+}
+
+/// Run `f` and return the number of allocations the whole process made
+/// meanwhile, on every thread: for code that starts threads of its own (0
+/// unless [`Counting`] is the global allocator). Other threads count too, so
+/// a test target that uses it should hold a single test (the harness's
+/// threads are then idle) and print nothing inside `f`.
+pub fn count_allocs_all_threads(f: impl FnOnce()) -> u64 {
+    let before = ALL.load(Ordering::SeqCst);
+    f();
+    ALL.load(Ordering::SeqCst) - before
 }

@@ -337,3 +337,45 @@ fn portable_kernels_write_the_same_bytes() {
         assert!(outs[0].1 == outs[1].1, "{name}: timeseries.csv differs");
     }
 }
+
+/// `--single-thread` (the sampled loop on one thread) and the default (on a
+/// machine with two threads or more, references and recording on a second
+/// thread) write the same bytes (summary.json's wall time aside), on
+/// scenarios with noise, plant effects, a divergence, the continuous loop
+/// and the two-link arm. On a one-core machine both runs use one thread and
+/// the test checks only determinism.
+#[test]
+fn single_thread_writes_the_same_bytes() {
+    let d = work_dir("single-thread");
+    for (name, duration, status, log_every) in [
+        ("paper", "10", "completed", "100"),
+        ("paper-noise", "2", "completed", "7"),
+        ("paper-robust", "2", "completed", "100"),
+        ("paper-1khz-unstable", "2", "diverged", "1"),
+        ("paper-continuous", "0.5", "completed", "100"),
+        ("two-link-demo", "2", "completed", "100"),
+    ] {
+        let mut outs = Vec::new();
+        for single in [false, true] {
+            let out = d.join(format!("{name}-{single}"));
+            let out_s = out.to_str().unwrap();
+            let set = format!("sim.log_every={log_every}");
+            let mut args = vec!["run", name, "--duration", duration, "--no-figures", "-q"];
+            args.extend(["--out", out_s, "--set", &set]);
+            if single {
+                args.push("--single-thread");
+            }
+            let o = sim(&d, &args);
+            let expected = if status == "completed" { 0 } else { 1 };
+            assert_eq!(code(&o), expected, "{name} {args:?}: {}", stderr(&o));
+            let mut j = summary(&out);
+            assert_eq!(j["status"], status, "{name}");
+            j.as_object_mut().unwrap().remove("wall_time_s");
+            let csv = fs::read(out.join("timeseries.csv")).unwrap();
+            outs.push((j, csv));
+        }
+        assert!(outs[0].1.len() > 1000, "{name}: a real time series");
+        assert_eq!(outs[0].0, outs[1].0, "{name}: summary.json differs");
+        assert!(outs[0].1 == outs[1].1, "{name}: timeseries.csv differs");
+    }
+}

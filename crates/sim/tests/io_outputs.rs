@@ -24,6 +24,7 @@ fn opts(dir: &Path, figures: bool) -> RunOptions {
         out_dir: Some(dir.to_path_buf()),
         figures,
         html: true,
+        ..RunOptions::default()
     }
 }
 

@@ -70,6 +70,12 @@ struct RunArgs {
     /// slowly (for checking that a run does not depend on the CPU).
     #[arg(long)]
     portable: bool,
+    /// Run the sampled loop on one thread. By default, on a machine with two
+    /// threads or more, the reference and the recording of the samples run
+    /// on a second thread beside the controller and the plant: the same
+    /// bits, in less wall time.
+    #[arg(long)]
+    single_thread: bool,
 }
 
 #[derive(Args, Debug)]
@@ -123,6 +129,11 @@ fn run(args: &RunArgs) -> Result<(), Failure> {
         out_dir: args.out.clone(),
         figures: !args.no_figures,
         html: true,
+        pipeline: if args.single_thread {
+            None
+        } else {
+            RunOptions::default().pipeline
+        },
     };
     let report = run_scenario(&scenario, &opts)?;
     if args.quiet {
@@ -172,6 +183,7 @@ fn main() -> ExitCode {
             no_figures: false,
             quiet: false,
             portable: false,
+            single_thread: false,
         }),
         Some(Command::Run(args)) => run(args),
         Some(Command::List) => list(),

@@ -58,7 +58,7 @@ use serde::Serialize;
 use crate::SimError;
 use crate::metrics::{Metrics, MetricsRecorder};
 use crate::robot::AnyRobot;
-use crate::runner::{RunOutcome, RunStatus};
+use crate::runner::{Pipeline, RunOutcome, RunStatus};
 use crate::scenario::Scenario;
 use atomic::write_atomic;
 use figures::{FigureMeta, write_figures};
@@ -80,6 +80,13 @@ pub struct RunOptions {
     pub figures: bool,
     /// Write `index.html`. Default true.
     pub html: bool,
+    /// Run the sampled loop's references and recording on a second thread
+    /// ([`Built::run_pipelined`](crate::scenario::Built::run_pipelined)); `None`:
+    /// one thread. Every output is the same either way, but for the wall
+    /// times. Default: [`Pipeline::default`] when the machine offers two
+    /// threads or more ([`std::thread::available_parallelism`]), else `None`
+    /// (on one core the two threads would take turns, more slowly).
+    pub pipeline: Option<Pipeline>,
 }
 
 impl Default for RunOptions {
@@ -88,6 +95,9 @@ impl Default for RunOptions {
             out_dir: None,
             figures: true,
             html: true,
+            pipeline: std::thread::available_parallelism()
+                .is_ok_and(|n| n.get() >= 2)
+                .then(Pipeline::default),
         }
     }
 }
@@ -277,7 +287,10 @@ pub fn run_scenario(scenario: &Scenario, opts: &RunOptions) -> Result<RunReport,
     let loop_start = Instant::now();
     let outcome = {
         let mut rec = (&mut metrics, (&mut csv, &mut series));
-        built.run(&mut rec)?
+        match &opts.pipeline {
+            Some(p) => built.run_pipelined(&mut rec, p)?,
+            None => built.run(&mut rec)?,
+        }
     };
     let wall_time_s = loop_start.elapsed().as_secs_f64();
     let rows = csv.rows();

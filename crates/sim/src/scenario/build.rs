@@ -98,6 +98,31 @@ impl Built {
         }
     }
 
+    /// [`run`](Self::run), with the sampled loop's references and recording
+    /// on a worker thread ([`SampledLoop::run_pipelined`](crate::runner::SampledLoop::run_pipelined):
+    /// the same records, outcome and errors). The continuous loop evaluates
+    /// the reference inside the integrator's stages and runs on the calling
+    /// thread alone.
+    pub fn run_pipelined<Rec: crate::Recorder + Send>(
+        &mut self,
+        recorder: &mut Rec,
+        pipeline: &crate::runner::Pipeline,
+    ) -> Result<crate::runner::RunOutcome, SimError> {
+        match self.runner {
+            RunnerSpec::Sampled => crate::runner::SampledLoop::new(
+                &self.plant,
+                &mut self.controller,
+                &self.trajectory,
+                self.noise.as_ref(),
+                &self.q0,
+                &self.qd0,
+                &self.loop_cfg,
+            )?
+            .run_pipelined(recorder, pipeline),
+            RunnerSpec::Continuous => self.run(recorder),
+        }
+    }
+
     /// Number of samples `N`.
     pub fn n_samples(&self) -> u64 {
         self.loop_cfg.n_samples

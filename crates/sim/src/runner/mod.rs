@@ -46,6 +46,9 @@ use crate::plant::{Noise, NoiseSource, Plant, PlantOde, check_len};
 use crate::record::{Recorder, SampleRecord};
 use crate::trajectory::Trajectory;
 
+pub mod pipelined;
+pub use pipelined::Pipeline;
+
 /// Timing and stopping parameters of a run. `Default` is the paper scenario.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LoopConfig {
@@ -388,29 +391,85 @@ where
         if self.status.is_some() {
             return Ok(StepResult::Finished);
         }
-        let n = self.dof;
-        let limit = self.cfg.divergence_limit;
         let k = self.k;
         let t = k as f64 * self.cfg.ts;
         if k == self.cfg.n_samples {
-            // Final state at t_N, and the final adaptive state (samples whose
-            // recorder wanted no summaries had it checked only through u_k).
-            self.controller
-                .summarize(&self.state, &mut self.buf.summaries);
-            if let Some(r) = check_vec("q", &self.x[..n], limit)
-                .or_else(|| check_vec("qd", &self.x[n..], limit))
-                .or_else(|| check_summaries(&self.buf.summaries, limit))
-            {
-                return Ok(self.diverge(t, r));
-            }
-            self.status = Some(RunStatus::Completed);
-            return Ok(StepResult::Finished);
+            return Ok(self.finish(t));
         }
         // 1. plant state.
-        let (q, qd) = self.x.split_at(n);
-        if let Some(r) = check_vec("q", q, limit).or_else(|| check_vec("qd", qd, limit)) {
+        if let Some(r) = self.check_state() {
             return Ok(self.diverge(t, r));
         }
+        // 3. reference (into the loop's own buffers).
+        let b = &mut self.buf;
+        self.trajectory
+            .sample(t, &mut b.q_d, &mut b.qd_d, &mut b.qdd_d, &mut b.p_d)?;
+        let want = self.record_summaries && recorder.wants_summaries(k, self.cfg.n_samples);
+        // 2, 4, 5, 7.
+        if let Some(r) = self.control(t, None, want) {
+            return Ok(self.diverge(t, r));
+        }
+        // 6. record.
+        let n = self.dof;
+        let b = &mut self.buf;
+        let q = &self.x[..n];
+        let plant = self.ode.plant();
+        plant.robot_at(t).forward_kinematics(q, &mut b.p);
+        recorder.record(&SampleRecord {
+            k,
+            n_samples: self.cfg.n_samples,
+            t,
+            q,
+            qd: &self.x[n..],
+            q_d: &b.q_d,
+            qd_d: &b.qd_d,
+            p: &b.p,
+            p_d: &b.p_d,
+            u: &self.ode.u,
+            summaries: if want { &b.summaries } else { &[] },
+        })?;
+        self.samples_run += 1;
+        // 8.
+        self.advance_plant(t);
+        Ok(StepResult::Sampled)
+    }
+
+    /// At `k = N`: check the final plant state and the final adaptive
+    /// summaries, and end the run.
+    fn finish(&mut self, t: f64) -> StepResult {
+        let n = self.dof;
+        let limit = self.cfg.divergence_limit;
+        // Samples whose recorder wanted no summaries had the adaptive state
+        // checked only through u_k.
+        self.controller
+            .summarize(&self.state, &mut self.buf.summaries);
+        if let Some(r) = check_vec("q", &self.x[..n], limit)
+            .or_else(|| check_vec("qd", &self.x[n..], limit))
+            .or_else(|| check_summaries(&self.buf.summaries, limit))
+        {
+            return self.diverge(t, r);
+        }
+        self.status = Some(RunStatus::Completed);
+        StepResult::Finished
+    }
+
+    /// Step 1: `Some(reason)` when the plant state `q_k, qd_k` diverged.
+    #[inline]
+    fn check_state(&self) -> Option<String> {
+        let limit = self.cfg.divergence_limit;
+        let (q, qd) = self.x.split_at(self.dof);
+        check_vec("q", q, limit).or_else(|| check_vec("qd", qd, limit))
+    }
+
+    /// Steps 2, 4, 5 and 7 at `t_k`, given the reference (`None`: the loop's
+    /// own buffers, filled by step 3): measure, compute `u_k` into the
+    /// plant's held input and the adaptive summaries (when `want`, into
+    /// `buf.summaries`, before the update), take the adaptive step, and check
+    /// `u_k` and the summaries. `Some(reason)` on a divergence.
+    #[inline(always)]
+    fn control(&mut self, t: f64, reference: Option<Reference<'_>>, want: bool) -> Option<String> {
+        let limit = self.cfg.divergence_limit;
+        let (q, qd) = self.x.split_at(self.dof);
         let b = &mut self.buf;
         // 2. measurement (without noise, the state itself: no copy).
         let meas = match &mut self.noise {
@@ -423,17 +482,18 @@ where
             }
             None => Measurement { q, qd },
         };
-        // 3. reference.
-        self.trajectory
-            .sample(t, &mut b.q_d, &mut b.qd_d, &mut b.qdd_d, &mut b.p_d)?;
+        let reference = reference.unwrap_or(Reference {
+            q: &b.q_d,
+            qd: &b.qd_d,
+            qdd: &b.qdd_d,
+        });
         // Summaries of the state that produces u_k, taken before the update.
-        let summaries: &[AdaptiveSummary] =
-            if self.record_summaries && recorder.wants_summaries(k, self.cfg.n_samples) {
-                self.controller.summarize(&self.state, &mut b.summaries);
-                &b.summaries
-            } else {
-                &[]
-            };
+        let summaries: &[AdaptiveSummary] = if want {
+            self.controller.summarize(&self.state, &mut b.summaries);
+            &b.summaries
+        } else {
+            &[]
+        };
         // 4 and 7. control: the torque goes straight into the plant's held
         // input; the adaptive state takes its forward-Euler step (and
         // projection) in the same call (the torque bit-identical to evaluate).
@@ -442,11 +502,7 @@ where
         self.controller.evaluate_and_step(
             t,
             meas,
-            Reference {
-                q: &b.q_d,
-                qd: &b.qd_d,
-                qdd: &b.qdd_d,
-            },
+            reference,
             self.cfg.ts,
             &mut self.state,
             u,
@@ -454,27 +510,13 @@ where
         );
         plant.saturate(u);
         // 5. torque and adaptive state.
-        if let Some(r) = check_vec("u", u, limit).or_else(|| check_summaries(summaries, limit)) {
-            return Ok(self.diverge(t, r));
-        }
-        // 6. record.
-        let robot = plant.robot_at(t);
-        robot.forward_kinematics(q, &mut b.p);
-        recorder.record(&SampleRecord {
-            k,
-            n_samples: self.cfg.n_samples,
-            t,
-            q,
-            qd,
-            q_d: &b.q_d,
-            qd_d: &b.qd_d,
-            p: &b.p,
-            p_d: &b.p_d,
-            u,
-            summaries,
-        })?;
-        self.samples_run += 1;
-        // 8. plant, u_k held (already in `self.ode.u`).
+        check_vec("u", u, limit).or_else(|| check_summaries(summaries, limit))
+    }
+
+    /// Step 8: integrate the plant over `[t_k, t_k + Ts]` with `u_k` held
+    /// (already in `self.ode.u`), and move on to sample `k + 1`.
+    #[inline(always)]
+    fn advance_plant(&mut self, t: f64) {
         let ts = self.cfg.ts;
         let substeps = self.cfg.substeps;
         if substeps == 1 {
@@ -489,7 +531,6 @@ where
             }
         }
         self.k += 1;
-        Ok(StepResult::Sampled)
     }
 
     /// Run to the end and return the outcome.
