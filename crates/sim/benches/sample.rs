@@ -2,7 +2,8 @@
 //! paper controller, RK4 plant step, metrics recorder; target <= 150 ns), the
 //! controller and the plant step alone (issue #5's definition of a sample),
 //! the parts of a sample, and the whole 60 s run (600,000 samples, metrics
-//! only; target <= 100 ms).
+//! only; target <= 100 ms) on one thread and on two (`run_pipelined`: the
+//! reference and the recording on a worker thread).
 //!
 //! `cargo bench -p sim --bench sample -- --warm-up-time 1 --measurement-time 3`
 
@@ -17,7 +18,7 @@ use sim::metrics::MetricsRecorder;
 use sim::plant::{Plant, PlantOde};
 use sim::record::NullRecorder;
 use sim::robot::AnyRobot;
-use sim::runner::{LoopConfig, SampledLoop, StepResult, run_sampled};
+use sim::runner::{LoopConfig, Pipeline, SampledLoop, StepResult, run_sampled};
 use sim::trajectory::{AnyTrajectory, Trajectory, paper_path};
 
 const Q0: [f64; 3] = [0.3, 0.7, 0.1];
@@ -239,6 +240,19 @@ fn paper_run(c: &mut Criterion) {
                 &plant, &mut ctrl, &path, None, &Q0, &[0.0; 3], &cfg, &mut rec,
             )
             .unwrap();
+            black_box(rec.finish(&out))
+        })
+    });
+    // The same run with the reference and the recording on a worker thread
+    // (`SampledLoop::run_pipelined`, the same bits): its wall time when a
+    // second core is free.
+    g.bench_function("paper_60s_metrics_pipelined", |b| {
+        b.iter(|| {
+            let mut ctrl = controller(PaperVariant::Nn).unwrap();
+            let mut rec = MetricsRecorder::with_window(3, 3, cfg.n_samples, cfg.ts, 10.0);
+            let lp =
+                SampledLoop::new(&plant, &mut ctrl, &path, None, &Q0, &[0.0; 3], &cfg).unwrap();
+            let out = lp.run_pipelined(&mut rec, &Pipeline::default()).unwrap();
             black_box(rec.finish(&out))
         })
     });
