@@ -27,7 +27,9 @@
 //! keep every core busy should run [`SampledLoop::run`].
 
 use std::collections::VecDeque;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Condvar, Mutex, MutexGuard};
+use std::time::{Duration, Instant};
 
 use adaptive_ctrl::{AdaptiveSummary, Controller, Reference};
 use robot_model::{Kinematics, RobotDynamics};
@@ -106,8 +108,9 @@ struct Chunk {
     /// `wants_summaries` (worker), then also the loop's `record_summaries`
     /// (calling thread).
     want: Vec<bool>,
-    q: Vec<f64>,
-    qd: Vec<f64>,
+    /// The plant state `[q_k, qd_k]` of each sample, one row of `2 dof`
+    /// after the other (one copy per sample).
+    x: Vec<f64>,
     u: Vec<f64>,
     summaries: Vec<AdaptiveSummary>,
 }
@@ -125,8 +128,7 @@ impl Chunk {
             qdd_d: vec![0.0; size * dof],
             p_d: vec![0.0; size * task_dim],
             want: vec![false; size],
-            q: vec![0.0; size * dof],
-            qd: vec![0.0; size * dof],
+            x: vec![0.0; size * 2 * dof],
             u: vec![0.0; size * dof],
             summaries: vec![AdaptiveSummary::default(); size * n_summaries],
         }
@@ -139,20 +141,29 @@ impl Chunk {
 struct Handoff {
     state: Mutex<HandoffState>,
     ready: Condvar,
+    /// Chunks queued, or `usize::MAX` once closed: what a waiting receiver
+    /// polls without taking the lock.
+    signal: AtomicUsize,
 }
 
 struct HandoffState {
     queue: VecDeque<Box<Chunk>>,
     closed: bool,
     /// The receiver sleeps on `ready`: a send must wake it. Tracked so that a
-    /// send to a receiver that is busy costs no system call.
+    /// send to a receiver that is awake costs no system call.
     waiting: bool,
 }
 
-/// Polls of the queue before a receiver goes to sleep, about 10-50 us: a
-/// thread whose partner is about to deliver does not pay for a sleep and a
-/// wake-up.
-const SPINS: u32 = 2_000;
+/// How long a receiver polls before it goes to sleep. A chunk of the paper
+/// scenario takes the calling thread about 0.15 ms and the worker about
+/// 0.09 ms, so the worker waits about 0.06 ms for each: polling through
+/// that spares the calling thread a wake-up system call per chunk (about
+/// 3% of its time when the worker slept after some 50 us).
+const SPIN: Duration = Duration::from_millis(1);
+
+/// Polls between two looks at the clock and a yield of the processor (so
+/// that on one core the other thread gets to run).
+const POLLS_PER_YIELD: u32 = 64;
 
 impl Handoff {
     fn new(capacity: usize) -> Self {
@@ -163,6 +174,7 @@ impl Handoff {
                 waiting: false,
             }),
             ready: Condvar::new(),
+            signal: AtomicUsize::new(0),
         }
     }
 
@@ -179,6 +191,7 @@ impl Handoff {
             return;
         }
         s.queue.push_back(chunk);
+        self.signal.store(s.queue.len(), Ordering::Release);
         if s.waiting {
             s.waiting = false;
             drop(s);
@@ -188,21 +201,25 @@ impl Handoff {
 
     /// The next chunk, waiting for it; `None` once closed and empty.
     fn recv(&self) -> Option<Box<Chunk>> {
-        for _ in 0..SPINS {
-            {
-                let mut s = self.lock();
-                if let Some(c) = s.queue.pop_front() {
-                    return Some(c);
+        let start = Instant::now();
+        'poll: loop {
+            for _ in 0..POLLS_PER_YIELD {
+                if self.signal.load(Ordering::Acquire) != 0 {
+                    break 'poll;
                 }
-                if s.closed {
-                    return None;
-                }
+                std::hint::spin_loop();
             }
-            std::hint::spin_loop();
+            if start.elapsed() > SPIN {
+                break;
+            }
+            std::thread::yield_now();
         }
         let mut s = self.lock();
         loop {
             if let Some(c) = s.queue.pop_front() {
+                if !s.closed {
+                    self.signal.store(s.queue.len(), Ordering::Release);
+                }
                 return Some(c);
             }
             if s.closed {
@@ -216,6 +233,7 @@ impl Handoff {
     fn close(&self) {
         let mut s = self.lock();
         s.closed = true;
+        self.signal.store(usize::MAX, Ordering::Release);
         drop(s);
         self.ready.notify_all();
     }
@@ -323,14 +341,14 @@ where
             let k = c.start + j as u64;
             let t = k as f64 * self.ts;
             let r = (j * n)..(j + 1) * n;
-            let q = &c.q[r.clone()];
+            let (q, qd) = c.x[2 * j * n..2 * (j + 1) * n].split_at(n);
             self.plant.robot_at(t).forward_kinematics(q, p);
             recorder.record(&SampleRecord {
                 k,
                 n_samples: self.n_samples,
                 t,
                 q,
-                qd: &c.qd[r.clone()],
+                qd,
                 q_d: &c.q_d[r.clone()],
                 qd_d: &c.qd_d[r.clone()],
                 p,
@@ -448,8 +466,7 @@ where
                 if want {
                     c.summaries[j * ns..(j + 1) * ns].copy_from_slice(&self.buf.summaries);
                 }
-                c.q[rows.clone()].copy_from_slice(&self.x[..n]);
-                c.qd[rows.clone()].copy_from_slice(&self.x[n..]);
+                c.x[2 * j * n..2 * (j + 1) * n].copy_from_slice(&self.x);
                 c.u[rows].copy_from_slice(&self.ode.u);
                 c.done = j + 1;
                 self.samples_run += 1;
