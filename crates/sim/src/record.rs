@@ -34,7 +34,8 @@ pub struct SampleRecord<'a> {
     pub summaries: &'a [AdaptiveSummary],
 }
 
-/// A sink for samples: metrics, a time-series file, nothing.
+/// A sink for samples: metrics, a time-series file, nothing. The two-thread
+/// loop calls a recorder on its worker thread, so it must be `Send` there.
 pub trait Recorder {
     /// Take one sample. Called for every sample `k = 0..N-1`, in order.
     /// An I/O failure stops the run with the error.
@@ -46,6 +47,11 @@ pub trait Recorder {
     /// (or uses only the final summaries of the run's outcome) says so, and
     /// the runner hands it an empty slice for the other samples. Default:
     /// every sample.
+    ///
+    /// The answer must depend on `k` and `n_samples` only, not on what was
+    /// recorded: the two-thread loop
+    /// ([`SampledLoop::run_pipelined`](crate::runner::SampledLoop::run_pipelined))
+    /// asks it for the samples ahead before it records the samples behind.
     fn wants_summaries(&self, k: u64, n_samples: u64) -> bool {
         let _ = (k, n_samples);
         true

@@ -25,6 +25,11 @@
 //! After `k = N - 1` the plant is at `t_N = N Ts`; its state and the final
 //! summaries (of the state after the last update) are checked once more.
 //!
+//! [`SampledLoop::run_pipelined`] runs the same loop on two threads: steps
+//! 3 and 6 (the reference, which depends on `t_k` alone, and the recording,
+//! which feeds nothing back) on a worker, the rest on the calling thread,
+//! with the same records, outcome and errors ([`pipelined`]).
+//!
 //! **Continuous-time** ([`ContinuousLoop`], [`run_continuous`]): the ODE state
 //! is `[q, qd, adaptive state]` and the controller is evaluated inside the
 //! right-hand side (the torque is a continuous function of time, saturation
