@@ -22,6 +22,10 @@
 //! two steps apart). So when sample `k` diverges at step 5, the adaptive
 //! state in the outcome is the one after sample `k`'s update.
 //!
+//! Steps 2 and 3 are independent (the reference depends on `t_k` alone);
+//! the loop computes 3 first, so a refused reference point ends the run
+//! before that sample's noise is drawn.
+//!
 //! After `k = N - 1` the plant is at `t_N = N Ts`; its state and the final
 //! summaries (of the state after the last update) are checked once more.
 //!
