@@ -249,18 +249,35 @@ where
     Ok((dof, task_dim))
 }
 
-/// `Some(reason)` when a value of `v` is non-finite or above `limit` in magnitude.
-/// Allocates only when it reports.
+/// `Some(reason)` when a value of `v` is non-finite or above `limit` in
+/// magnitude (the first such value). Allocates only when it reports. The
+/// test is one pass without branches; only a failed check looks for the
+/// value to report.
 #[inline]
 fn check_vec(name: &str, v: &[f64], limit: f64) -> Option<String> {
-    for (i, &x) in v.iter().enumerate() {
-        if x.is_nan() || x.abs() > limit {
-            return Some(format!(
-                "{name}[{i}] = {x} (non-finite or |.| > divergence_limit = {limit})"
-            ));
-        }
-    }
-    None
+    let bad = v
+        .iter()
+        .fold(false, |bad, &x| bad | out_of_bounds(x, limit));
+    if bad { report(name, v, limit) } else { None }
+}
+
+/// Non-finite (NaN, or infinite as `inf > limit`) or above `limit` in
+/// magnitude, without a branch.
+#[inline(always)]
+fn out_of_bounds(x: f64, limit: f64) -> bool {
+    x.is_nan() | (x.abs() > limit)
+}
+
+#[cold]
+#[inline(never)]
+fn report(name: &str, v: &[f64], limit: f64) -> Option<String> {
+    let (i, x) = v
+        .iter()
+        .enumerate()
+        .find(|&(_, &x)| out_of_bounds(x, limit))?;
+    Some(format!(
+        "{name}[{i}] = {x} (non-finite or |.| > divergence_limit = {limit})"
+    ))
 }
 
 #[inline]
