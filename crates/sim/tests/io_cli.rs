@@ -298,72 +298,21 @@ fn bare_sim_runs_the_paper() {
     );
 }
 
-/// `--portable` runs the portable kernels instead of AVX2 + FMA: every
-/// output file of the run is the same, byte for byte (the summary's wall
-/// time aside), on scenarios that reach the separable basis, both weight
-/// passes, noise, the boundary layer and projection, the continuous loop,
-/// the joint basis and the two-link arm. On a CPU without AVX2 + FMA both
-/// runs are portable and the test checks only determinism.
-#[test]
-fn portable_kernels_write_the_same_bytes() {
-    let d = work_dir("portable");
-    for (name, duration) in [
-        ("paper", "10"),
-        ("paper-noise", "2"),
-        ("paper-robust", "2"),
-        ("paper-continuous", "0.5"),
-        ("paper-joint-basis", "0.2"),
-        ("two-link-demo", "2"),
-    ] {
+/// Run each case (scenario, duration, expected status, extra arguments)
+/// without and with `flag`; both runs must exit as expected and write the
+/// same `summary.json` (wall time aside) and `timeseries.csv`, byte for byte.
+fn same_bytes_with_and_without(test: &str, flag: &str, cases: &[(&str, &str, &str, &[&str])]) {
+    let d = work_dir(test);
+    for &(name, duration, status, extra) in cases {
         let mut outs = Vec::new();
-        for portable in [false, true] {
-            let out = d.join(format!("{name}-{portable}"));
+        for with in [false, true] {
+            let out = d.join(format!("{name}-{with}"));
             let out_s = out.to_str().unwrap();
             let mut args = vec!["run", name, "--duration", duration, "--no-figures", "-q"];
             args.extend(["--out", out_s]);
-            if portable {
-                args.push("--portable");
-            }
-            let o = sim(&d, &args);
-            assert_eq!(code(&o), 0, "{name} {args:?}: {}", stderr(&o));
-            let mut j = summary(&out);
-            assert_eq!(j["status"], "completed", "{name}");
-            j.as_object_mut().unwrap().remove("wall_time_s");
-            let csv = fs::read(out.join("timeseries.csv")).unwrap();
-            outs.push((j, csv));
-        }
-        assert!(outs[0].1.len() > 1000, "{name}: a real time series");
-        assert_eq!(outs[0].0, outs[1].0, "{name}: summary.json differs");
-        assert!(outs[0].1 == outs[1].1, "{name}: timeseries.csv differs");
-    }
-}
-
-/// `--single-thread` (the sampled loop on one thread) and the default (on a
-/// machine with two threads or more, references and recording on a second
-/// thread) write the same bytes (summary.json's wall time aside), on
-/// scenarios with noise, plant effects, a divergence, the continuous loop
-/// and the two-link arm. On a one-core machine both runs use one thread and
-/// the test checks only determinism.
-#[test]
-fn single_thread_writes_the_same_bytes() {
-    let d = work_dir("single-thread");
-    for (name, duration, status, log_every) in [
-        ("paper", "10", "completed", "100"),
-        ("paper-noise", "2", "completed", "7"),
-        ("paper-robust", "2", "completed", "100"),
-        ("paper-1khz-unstable", "2", "diverged", "1"),
-        ("paper-continuous", "0.5", "completed", "100"),
-        ("two-link-demo", "2", "completed", "100"),
-    ] {
-        let mut outs = Vec::new();
-        for single in [false, true] {
-            let out = d.join(format!("{name}-{single}"));
-            let out_s = out.to_str().unwrap();
-            let set = format!("sim.log_every={log_every}");
-            let mut args = vec!["run", name, "--duration", duration, "--no-figures", "-q"];
-            args.extend(["--out", out_s, "--set", &set]);
-            if single {
-                args.push("--single-thread");
+            args.extend(extra);
+            if with {
+                args.push(flag);
             }
             let o = sim(&d, &args);
             let expected = if status == "completed" { 0 } else { 1 };
@@ -375,7 +324,65 @@ fn single_thread_writes_the_same_bytes() {
             outs.push((j, csv));
         }
         assert!(outs[0].1.len() > 1000, "{name}: a real time series");
-        assert_eq!(outs[0].0, outs[1].0, "{name}: summary.json differs");
-        assert!(outs[0].1 == outs[1].1, "{name}: timeseries.csv differs");
+        assert_eq!(outs[0].0, outs[1].0, "{name} {flag}: summary.json differs");
+        assert!(
+            outs[0].1 == outs[1].1,
+            "{name} {flag}: timeseries.csv differs"
+        );
     }
+}
+
+/// `--portable` runs the portable kernels instead of AVX2 + FMA: every
+/// output file of the run is the same, byte for byte (the summary's wall
+/// time aside), on scenarios that reach the separable basis, both weight
+/// passes, noise, the boundary layer and projection, the continuous loop,
+/// the joint basis and the two-link arm. On a CPU without AVX2 + FMA both
+/// runs are portable and the test checks only determinism.
+#[test]
+fn portable_kernels_write_the_same_bytes() {
+    same_bytes_with_and_without(
+        "portable",
+        "--portable",
+        &[
+            ("paper", "10", "completed", &[]),
+            ("paper-noise", "2", "completed", &[]),
+            ("paper-robust", "2", "completed", &[]),
+            ("paper-continuous", "0.5", "completed", &[]),
+            ("paper-joint-basis", "0.2", "completed", &[]),
+            ("two-link-demo", "2", "completed", &[]),
+        ],
+    );
+}
+
+/// `--single-thread` (the sampled loop on one thread) and the default (on a
+/// machine with two threads or more, references and recording on a second
+/// thread) write the same bytes (summary.json's wall time aside), on
+/// scenarios with noise (a row every 7 samples), plant effects, a
+/// divergence (a row every sample), the continuous loop and the two-link
+/// arm. On a one-core machine both runs use one thread and the test checks
+/// only determinism.
+#[test]
+fn single_thread_writes_the_same_bytes() {
+    same_bytes_with_and_without(
+        "single-thread",
+        "--single-thread",
+        &[
+            ("paper", "10", "completed", &[]),
+            (
+                "paper-noise",
+                "2",
+                "completed",
+                &["--set", "sim.log_every=7"],
+            ),
+            ("paper-robust", "2", "completed", &[]),
+            (
+                "paper-1khz-unstable",
+                "2",
+                "diverged",
+                &["--set", "sim.log_every=1"],
+            ),
+            ("paper-continuous", "0.5", "completed", &[]),
+            ("two-link-demo", "2", "completed", &[]),
+        ],
+    );
 }
