@@ -278,17 +278,21 @@ where
         from_main: &Handoff,
     ) -> Result<(), SimError> {
         let mut p = vec![0.0; self.task_dim];
+        // The next sample without a reference; `n_samples` once there is none
+        // to compute (all computed, or one refused).
         let mut next = start_k;
-        let mut refused = false;
         while let Some(mut chunk) = from_main.recv() {
             self.record(&chunk, recorder, &mut p)?;
             if chunk.last {
                 return Ok(());
             }
-            if next < self.n_samples && !refused {
+            if next < self.n_samples {
                 self.fill(&mut chunk, next, chunk_size, recorder);
-                next += chunk.len as u64;
-                refused = chunk.ref_error.is_some();
+                next = if chunk.ref_error.is_some() {
+                    self.n_samples
+                } else {
+                    next + chunk.len as u64
+                };
                 to_main.send(chunk);
             }
         }

@@ -68,28 +68,13 @@ impl Built {
         &mut self,
         recorder: &mut Rec,
     ) -> Result<crate::runner::RunOutcome, SimError> {
-        let (p, c, t, n) = (
-            &self.plant,
-            &mut self.controller,
-            &self.trajectory,
-            self.noise.as_ref(),
-        );
         match self.runner {
-            RunnerSpec::Sampled => crate::runner::run_sampled(
-                p,
-                c,
-                t,
-                n,
-                &self.q0,
-                &self.qd0,
-                &self.loop_cfg,
-                recorder,
-            ),
+            RunnerSpec::Sampled => self.sampled_loop()?.run(recorder),
             RunnerSpec::Continuous => crate::runner::run_continuous(
-                p,
-                c,
-                t,
-                n,
+                &self.plant,
+                &mut self.controller,
+                &self.trajectory,
+                self.noise.as_ref(),
                 &self.q0,
                 &self.qd0,
                 &self.loop_cfg,
@@ -109,18 +94,25 @@ impl Built {
         pipeline: &crate::runner::Pipeline,
     ) -> Result<crate::runner::RunOutcome, SimError> {
         match self.runner {
-            RunnerSpec::Sampled => crate::runner::SampledLoop::new(
-                &self.plant,
-                &mut self.controller,
-                &self.trajectory,
-                self.noise.as_ref(),
-                &self.q0,
-                &self.qd0,
-                &self.loop_cfg,
-            )?
-            .run_pipelined(recorder, pipeline),
+            RunnerSpec::Sampled => self.sampled_loop()?.run_pipelined(recorder, pipeline),
             RunnerSpec::Continuous => self.run(recorder),
         }
+    }
+
+    /// The scenario's sampled-data loop, at its start.
+    fn sampled_loop(
+        &mut self,
+    ) -> Result<crate::runner::SampledLoop<'_, AnyRobot, ScenarioController, AnyTrajectory>, SimError>
+    {
+        crate::runner::SampledLoop::new(
+            &self.plant,
+            &mut self.controller,
+            &self.trajectory,
+            self.noise.as_ref(),
+            &self.q0,
+            &self.qd0,
+            &self.loop_cfg,
+        )
     }
 
     /// Number of samples `N`.
