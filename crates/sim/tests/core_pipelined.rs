@@ -13,7 +13,7 @@ mod core_support;
 
 use adaptive_ctrl::AdaptiveSummary;
 use adaptive_ctrl::paper::{PaperVariant, controller};
-use core_support::{ProbePd, Row, VecRecorder, paper_robot};
+use core_support::{FailingRecorder, ProbePd, Row, VecRecorder, paper_robot};
 use robot_model::{CylindricalParams, CylindricalRobot};
 use sim::integrate::IntegratorKind;
 use sim::plant::{Noise, PayloadChange, Plant, PlantEffects};
@@ -363,10 +363,7 @@ fn a_refused_reference_point_is_the_same_error_after_the_same_records() {
     // refused point before the worker records (one chunk for the whole run).
     for pipelined in [false, true] {
         let mut c = ProbePd::new(3, 1.0, 1.0);
-        let mut rec = Failing {
-            fail_at: 5,
-            calls: 0,
-        };
+        let mut rec = FailingRecorder::at(5);
         let lp = SampledLoop::new(&plant, &mut c, &path, None, &q0, &[0.0; 3], &cfg).unwrap();
         let e = if pipelined {
             lp.run_pipelined(
@@ -382,23 +379,6 @@ fn a_refused_reference_point_is_the_same_error_after_the_same_records() {
         .expect_err("fails");
         assert!(matches!(e, SimError::Io(_)), "pipelined {pipelined}: {e}");
         assert_eq!(rec.calls, 6, "pipelined {pipelined}");
-    }
-}
-
-/// Fails with an I/O error at sample `fail_at`; counts its calls.
-struct Failing {
-    fail_at: u64,
-    calls: u64,
-}
-
-impl Recorder for Failing {
-    fn record(&mut self, s: &SampleRecord<'_>) -> Result<(), SimError> {
-        self.calls += 1;
-        if s.k == self.fail_at {
-            Err(std::io::Error::other("disk full").into())
-        } else {
-            Ok(())
-        }
     }
 }
 
@@ -422,7 +402,7 @@ fn a_recorder_failure_is_the_run_error_after_the_same_calls() {
         (19_999, Pipeline::default()),
     ] {
         let mut ctrl = controller(PaperVariant::Nn).unwrap();
-        let mut rec = Failing { fail_at, calls: 0 };
+        let mut rec = FailingRecorder::at(fail_at);
         let e = SampledLoop::new(&plant, &mut ctrl, &path, None, &Q0, &[0.0; 3], &cfg)
             .unwrap()
             .run_pipelined(&mut rec, &shape)

@@ -12,7 +12,7 @@
 
 mod core_support;
 
-use core_support::{ProbePd, VecRecorder, paper_robot};
+use core_support::{FailingRecorder, ProbePd, VecRecorder, paper_robot};
 use robot_model::{CylindricalParams, CylindricalRobot, Kinematics};
 use sim::integrate::IntegratorKind;
 use sim::plant::{Noise, PayloadChange, Plant, PlantEffects};
@@ -504,24 +504,11 @@ fn bad_setups_are_refused() {
     );
 }
 
-/// Fails with an I/O error at sample 5.
-struct FailingRecorder(u64);
-impl Recorder for FailingRecorder {
-    fn record(&mut self, s: &SampleRecord<'_>) -> Result<(), SimError> {
-        self.0 += 1;
-        if s.k == 5 {
-            Err(std::io::Error::other("disk full").into())
-        } else {
-            Ok(())
-        }
-    }
-}
-
 #[test]
 fn recorder_failure_and_refused_reference_are_errors() {
     let plant = Plant::ideal(paper_robot()).unwrap();
     let mut ctrl = ProbePd::new(3, 1.0, 1.0);
-    let mut rec = FailingRecorder(0);
+    let mut rec = FailingRecorder::at(5);
     let e = run_sampled(
         &plant,
         &mut ctrl,
@@ -536,7 +523,7 @@ fn recorder_failure_and_refused_reference_are_errors() {
     .unwrap();
     assert!(matches!(e, SimError::Io(_)), "{e}");
     assert!(e.to_string().contains("disk full"));
-    assert_eq!(rec.0, 6);
+    assert_eq!(rec.calls, 6);
     // A path that reaches the axis at t = 0.02 s (x = 0.1 + 0.1 cos(2 pi t / 0.04)).
     let path = TaskSpacePath {
         kinematics: paper_robot(),

@@ -126,6 +126,30 @@ impl Recorder for VecRecorder {
     }
 }
 
+/// Fails with an I/O error ("disk full") at sample `fail_at`; counts its calls.
+#[derive(Debug)]
+pub struct FailingRecorder {
+    pub fail_at: u64,
+    pub calls: u64,
+}
+
+impl FailingRecorder {
+    pub fn at(fail_at: u64) -> Self {
+        Self { fail_at, calls: 0 }
+    }
+}
+
+impl Recorder for FailingRecorder {
+    fn record(&mut self, s: &SampleRecord<'_>) -> Result<(), SimError> {
+        self.calls += 1;
+        if s.k == self.fail_at {
+            Err(std::io::Error::other("disk full").into())
+        } else {
+            Ok(())
+        }
+    }
+}
+
 /// `|a - b| <= rel |b| + abs`.
 pub fn close(a: f64, b: f64, rel: f64, abs: f64) -> bool {
     (a - b).abs() <= rel * b.abs() + abs
