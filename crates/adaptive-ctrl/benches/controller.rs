@@ -14,7 +14,7 @@
 use std::hint::black_box;
 
 use adaptive_ctrl::paper::{self, PaperVariant};
-use adaptive_ctrl::{Controller, Measurement, Reference};
+use adaptive_ctrl::{Controller, Measurement, Reference, Sample};
 use criterion::{Criterion, criterion_group, criterion_main};
 
 /// A reference of the paper's magnitudes (`q_d`, `qd_d`, `qdd_d`) with no
@@ -42,17 +42,19 @@ fn bench_step<C: Controller>(c: &mut Criterion, name: &str, mut ctrl: C) {
     c.bench_function(&name.replace("_step_", "_sampled_step_"), |b| {
         b.iter(|| {
             ctrl.evaluate_and_step(
-                black_box(0.0),
-                Measurement {
-                    q: black_box(&q),
-                    qd: black_box(&qd),
+                &Sample {
+                    t: black_box(0.0),
+                    ts: black_box(1e-4),
+                    meas: Measurement {
+                        q: black_box(&q),
+                        qd: black_box(&qd),
+                    },
+                    reference: Reference {
+                        q: black_box(&rq),
+                        qd: black_box(&rqd),
+                        qdd: black_box(&rqdd),
+                    },
                 },
-                Reference {
-                    q: black_box(&rq),
-                    qd: black_box(&rqd),
-                    qdd: black_box(&rqdd),
-                },
-                black_box(1e-4),
                 &mut stepped,
                 &mut u,
                 &mut rate,
@@ -87,7 +89,7 @@ fn bench_step<C: Controller>(c: &mut Criterion, name: &str, mut ctrl: C) {
 /// rate the step uses. For attributing the step time.
 fn bench_components(c: &mut Criterion) {
     use faer::{MatMut, MatRef};
-    use rbf_net::{Basis, EModification, LearningLaw, LearningRate, network_output};
+    use rbf_net::{Basis, GradientLaw, LearningLaw, LearningRate, network_output, output_and_step};
     let b1 = paper::basis(8).unwrap();
     let b2 = paper::basis(4).unwrap();
     // The paper's input layout (q_d, qd_d, qdd_d, sgn(qd) of each network's
@@ -125,7 +127,7 @@ fn bench_components(c: &mut Criterion) {
             black_box((&o1, &o2));
         })
     });
-    let law = EModification::new(LearningRate::Scalar(0.109), 0.01).unwrap();
+    let law = GradientLaw::e_modification(LearningRate::Scalar(0.109), 0.01).unwrap();
     let mut r1 = vec![0.0; 176];
     let mut r2 = vec![0.0; 44];
     c.bench_function("component_emod_rate_88x2_44x1", |b| {
@@ -147,32 +149,12 @@ fn bench_components(c: &mut Criterion) {
             black_box((&r1, &r2));
         })
     });
-    c.bench_function("component_fused_output_and_rate_88x2_44x1", |b| {
-        b.iter(|| {
-            let w = MatRef::from_column_major_slice(black_box(&w1), 88, 2);
-            law.output_and_rate(
-                &y1,
-                black_box(&[0.1, -0.2]),
-                w,
-                &mut o1,
-                MatMut::from_column_major_slice_mut(&mut r1, 88, 2),
-            );
-            let w = MatRef::from_column_major_slice(black_box(&w2), 44, 1);
-            law.output_and_rate(
-                &y2,
-                black_box(&[0.3]),
-                w,
-                &mut o2,
-                MatMut::from_column_major_slice_mut(&mut r2, 44, 1),
-            );
-            black_box((&o1, &o2, &r1, &r2));
-        })
-    });
-    // What the sampled-data step uses: output, rate and Euler update fused.
+    // What the general sampled step uses: output and factored Euler step.
     let (mut s1, mut s2) = (w1.clone(), w2.clone());
-    c.bench_function("component_fused_output_and_step_88x2_44x1", |b| {
+    c.bench_function("component_output_and_step_88x2_44x1", |b| {
         b.iter(|| {
-            law.output_and_step(
+            output_and_step(
+                &law,
                 &y1,
                 black_box(&[0.1, -0.2]),
                 1e-4,
@@ -180,7 +162,8 @@ fn bench_components(c: &mut Criterion) {
                 &mut o1,
                 MatMut::from_column_major_slice_mut(&mut r1, 88, 2),
             );
-            law.output_and_step(
+            output_and_step(
+                &law,
                 &y2,
                 black_box(&[0.3]),
                 1e-4,

@@ -20,6 +20,20 @@ pub struct Reference<'a> {
     pub qdd: &'a [f64],
 }
 
+/// One sample of a sampled-data loop: what the controller sees at `t_k`,
+/// and the period `Ts` its adaptive state is stepped over.
+#[derive(Debug, Clone, Copy)]
+pub struct Sample<'a> {
+    /// Time `t_k` (s).
+    pub t: f64,
+    /// Sampling period `Ts` (s).
+    pub ts: f64,
+    /// The measured joint state at `t_k`.
+    pub meas: Measurement<'a>,
+    /// The reference at `t_k`.
+    pub reference: Reference<'a>,
+}
+
 /// What a logger shows of one adaptive sub-controller.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct AdaptiveSummary {
@@ -29,7 +43,7 @@ pub struct AdaptiveSummary {
     pub weight_norm: f64,
 }
 
-/// A tracking controller with an adaptive state (DESIGN.md principle 4).
+/// A tracking controller with an adaptive state.
 ///
 /// `evaluate` writes the torque `u` (length `dof`) and `d(state)/dt`
 /// (length `state_len`) for the current time, measurement, reference and
@@ -59,29 +73,30 @@ pub trait Controller {
         let _ = state;
     }
     /// One sample of a sampled-data loop with forward-Euler adaptation:
-    /// write the torque for `state` (as [`evaluate`](Self::evaluate)), then
-    /// replace `state` by `state + ts * d(state)/dt` (element-wise, rate for
-    /// the state on entry) and apply [`project_state`](Self::project_state).
+    /// write the torque for `state` (as [`evaluate`](Self::evaluate) at
+    /// `sample.t`), then replace `state` by `state + Ts * d(state)/dt`
+    /// (element-wise, the rate for the state on entry) and apply
+    /// [`project_state`](Self::project_state).
     ///
     /// The default does exactly that, with `rate_scratch` (length
-    /// `state_len`, contents on return unspecified) holding the rate.
-    /// Implementations may fuse the passes (the NN controller steps its
-    /// weights in the same pass that computes its output) but must give the
-    /// same torque bits as the default and the same state up to the rounding
-    /// of the Euler step ([`NnAdaptive`](crate::NnAdaptive) steps its weights
-    /// by `rbf_net::LearningLaw::output_and_step`, a factored form of the
-    /// same step). Must not allocate.
-    #[allow(clippy::too_many_arguments)]
+    /// `state_len`, contents on return unspecified) holding the rate. An
+    /// implementation may take the step its own way (the NN controller
+    /// steps its weights as `rbf_net::output_and_step` does, within a few
+    /// ulp of this) but must give the torque of `evaluate`. Must not
+    /// allocate.
     fn evaluate_and_step(
         &mut self,
-        t: f64,
-        meas: Measurement<'_>,
-        reference: Reference<'_>,
-        ts: f64,
+        sample: &Sample<'_>,
         state: &mut [f64],
         torque_out: &mut [f64],
         rate_scratch: &mut [f64],
     ) {
+        let Sample {
+            t,
+            ts,
+            meas,
+            reference,
+        } = *sample;
         self.evaluate(t, meas, reference, state, torque_out, rate_scratch);
         euler_step(ts, rate_scratch, state);
         self.project_state(state);
@@ -118,15 +133,12 @@ impl<C: Controller + ?Sized> Controller for Box<C> {
     }
     fn evaluate_and_step(
         &mut self,
-        t: f64,
-        meas: Measurement<'_>,
-        reference: Reference<'_>,
-        ts: f64,
+        sample: &Sample<'_>,
         state: &mut [f64],
         torque_out: &mut [f64],
         rate_scratch: &mut [f64],
     ) {
-        (**self).evaluate_and_step(t, meas, reference, ts, state, torque_out, rate_scratch)
+        (**self).evaluate_and_step(sample, state, torque_out, rate_scratch)
     }
     fn n_summaries(&self) -> usize {
         (**self).n_summaries()

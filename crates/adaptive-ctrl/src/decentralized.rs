@@ -4,9 +4,9 @@
 
 use std::ops::Range;
 
-use crate::controller::{AdaptiveSummary, Controller, Measurement, Reference};
+use crate::controller::{AdaptiveSummary, Controller, Measurement, Reference, Sample};
 use crate::error::CtrlError;
-use crate::fused::{FusedPart, FusedStep};
+use crate::fused::{FusedPart, FusedStep, Sealed};
 
 /// A [`Controller`] that drives only a subset of the robot's joints and
 /// leaves the other torque entries untouched.
@@ -14,12 +14,13 @@ pub trait JointController: Controller {
     /// The joints (indices into the `dof`-long vectors) this controller
     /// writes the torque of. Distinct, each `< dof`.
     fn joints(&self) -> &[usize];
-    /// This part described for the fused step of [`Decentralized`]
-    /// ([`FusedPart`]), if it is of that form: then its
-    /// [`evaluate_and_step`](Controller::evaluate_and_step) must be exactly
-    /// the composite law that `FusedPart` describes. The default: `None`
-    /// (the part always runs its own `evaluate_and_step`).
-    fn fused_part(&self) -> Option<FusedPart<'_>> {
+    /// The fused step's hook ([`Decentralized`]): this part described for
+    /// it, its state starting at `state_at` of the whole state. Only this
+    /// crate can name its argument, so a controller of another crate keeps
+    /// the default and runs its own `evaluate_and_step`.
+    #[doc(hidden)]
+    fn fused_part(&self, _: Sealed, state_at: usize) -> Option<FusedPart<'_>> {
+        let _ = state_at;
         None
     }
 }
@@ -28,8 +29,8 @@ impl<C: JointController + ?Sized> JointController for Box<C> {
     fn joints(&self) -> &[usize] {
         (**self).joints()
     }
-    fn fused_part(&self) -> Option<FusedPart<'_>> {
-        (**self).fused_part()
+    fn fused_part(&self, seal: Sealed, state_at: usize) -> Option<FusedPart<'_>> {
+        (**self).fused_part(seal, state_at)
     }
 }
 
@@ -50,14 +51,13 @@ impl<C: JointController + ?Sized> JointController for Box<C> {
 ///
 /// # The fused step
 ///
-/// If every part offers a [`FusedPart`] (the paper's two networks do) and
-/// their networks fit [`rbf_net::FusedNets`], `evaluate_and_step` and
-/// `evaluate` run all of them in one fused call instead of part by part: the
-/// same operations in the same order, so the same bits; a quarter to a third
-/// faster on the paper's controller (see `docs/performance.md`). Where the
-/// fused networks decline (vector kernels off, an input outside the fast
-/// path's range) the parts run one by one. [`set_fused`](Self::set_fused)
-/// turns it off and on, to compare.
+/// Where every part is an [`NnAdaptive`](crate::NnAdaptive) whose network
+/// [`rbf_net::accel::FusedNets`] takes (the paper's two do),
+/// `evaluate_and_step` and `evaluate` run all the networks in one call
+/// between the parts' own laws: the same operations in the same order, so
+/// the same bits, faster. Where the fused networks decline (vector kernels
+/// off, an input outside their range) the parts run one by one.
+/// [`set_fused`](Self::set_fused) turns it off and on, to compare.
 #[derive(Debug, Clone)]
 pub struct Decentralized<C> {
     dof: usize,
@@ -140,9 +140,13 @@ impl<C: JointController> Decentralized<C> {
     /// always run the parts one by one (`false`). Both give the same bits.
     pub fn set_fused(&mut self, allowed: bool) {
         self.fused = if allowed {
-            let parts: Option<Vec<FusedPart<'_>>> =
-                self.parts.iter().map(JointController::fused_part).collect();
-            parts.and_then(|p| FusedStep::new(self.dof, &p, &self.state_offsets))
+            let parts: Option<Vec<FusedPart<'_>>> = self
+                .parts
+                .iter()
+                .zip(&self.state_offsets)
+                .map(|(p, &at)| p.fused_part(Sealed, at))
+                .collect();
+            parts.and_then(|p| FusedStep::new(self.dof, &p))
         } else {
             None
         };
@@ -184,6 +188,55 @@ impl<C: JointController> Decentralized<C> {
     }
 }
 
+impl<C: JointController> Decentralized<C> {
+    /// `evaluate` part by part (out of line: the fused path's code stays
+    /// small).
+    #[inline(never)]
+    fn evaluate_parts(
+        &mut self,
+        t: f64,
+        meas: Measurement<'_>,
+        reference: Reference<'_>,
+        state: &[f64],
+        torque_out: &mut [f64],
+        state_rate_out: &mut [f64],
+    ) {
+        torque_out.fill(0.0);
+        for (i, part) in self.parts.iter_mut().enumerate() {
+            let r = self.state_offsets[i]..self.state_offsets[i + 1];
+            part.evaluate(
+                t,
+                meas,
+                reference,
+                &state[r.clone()],
+                torque_out,
+                &mut state_rate_out[r],
+            );
+        }
+    }
+
+    /// `evaluate_and_step` part by part (out of line, as `evaluate_parts`).
+    #[inline(never)]
+    fn step_parts(
+        &mut self,
+        sample: &Sample<'_>,
+        state: &mut [f64],
+        torque_out: &mut [f64],
+        rate_scratch: &mut [f64],
+    ) {
+        torque_out.fill(0.0);
+        for (i, part) in self.parts.iter_mut().enumerate() {
+            let r = self.state_offsets[i]..self.state_offsets[i + 1];
+            part.evaluate_and_step(
+                sample,
+                &mut state[r.clone()],
+                torque_out,
+                &mut rate_scratch[r],
+            );
+        }
+    }
+}
+
 impl<C: JointController> Controller for Decentralized<C> {
     fn dof(&self) -> usize {
         self.dof
@@ -218,26 +271,12 @@ impl<C: JointController> Controller for Decentralized<C> {
         {
             return;
         }
-        torque_out.fill(0.0);
-        for (i, part) in self.parts.iter_mut().enumerate() {
-            let r = self.state_offsets[i]..self.state_offsets[i + 1];
-            part.evaluate(
-                t,
-                meas,
-                reference,
-                &state[r.clone()],
-                torque_out,
-                &mut state_rate_out[r],
-            );
-        }
+        self.evaluate_parts(t, meas, reference, state, torque_out, state_rate_out);
     }
 
     fn evaluate_and_step(
         &mut self,
-        t: f64,
-        meas: Measurement<'_>,
-        reference: Reference<'_>,
-        ts: f64,
+        sample: &Sample<'_>,
         state: &mut [f64],
         torque_out: &mut [f64],
         rate_scratch: &mut [f64],
@@ -246,23 +285,11 @@ impl<C: JointController> Controller for Decentralized<C> {
         debug_assert_eq!(state.len(), self.state_len());
         debug_assert_eq!(rate_scratch.len(), self.state_len());
         if let Some(f) = &mut self.fused
-            && f.step(meas, reference, ts, state, torque_out)
+            && f.step(sample.meas, sample.reference, sample.ts, state, torque_out)
         {
             return;
         }
-        torque_out.fill(0.0);
-        for (i, part) in self.parts.iter_mut().enumerate() {
-            let r = self.state_offsets[i]..self.state_offsets[i + 1];
-            part.evaluate_and_step(
-                t,
-                meas,
-                reference,
-                ts,
-                &mut state[r.clone()],
-                torque_out,
-                &mut rate_scratch[r],
-            );
-        }
+        self.step_parts(sample, state, torque_out, rate_scratch);
     }
 
     fn project_state(&self, state: &mut [f64]) {

@@ -33,11 +33,50 @@ impl NetworkInput {
     }
 
     /// Where joint `i` (of `n_joints`) puts its four values in `x`, in the
-    /// order `q_d`, `qd_d`, `qdd_d`, `sgn(qd)`: the one statement of the
-    /// layout, used by [`build`](Self::build) and the fused step.
+    /// order of [`values`](Self::values).
+    #[inline(always)]
     pub(crate) fn slots(&self, n_joints: usize, i: usize) -> [usize; 4] {
         match self {
             NetworkInput::Paper => [i, n_joints + i, 2 * n_joints + i, 3 * n_joints + i],
+        }
+    }
+
+    /// The four values of joint `j`: `q_d`, `qd_d`, `qdd_d`, `sgn(qd)`.
+    #[inline(always)]
+    pub(crate) fn values(
+        &self,
+        j: usize,
+        meas: Measurement<'_>,
+        reference: Reference<'_>,
+    ) -> [f64; 4] {
+        match self {
+            NetworkInput::Paper => [
+                reference.q[j],
+                reference.qd[j],
+                reference.qdd[j],
+                sgn(meas.qd[j]),
+            ],
+        }
+    }
+
+    /// Write the values of joint `j`, the `i`-th of `n_joints`, into `x`
+    /// (for [`build`](Self::build) and the controllers).
+    #[inline(always)]
+    pub(crate) fn write_joint(
+        &self,
+        n_joints: usize,
+        i: usize,
+        j: usize,
+        meas: Measurement<'_>,
+        reference: Reference<'_>,
+        x: &mut [f64],
+    ) {
+        for (s, v) in self
+            .slots(n_joints, i)
+            .into_iter()
+            .zip(self.values(j, meas, reference))
+        {
+            x[s] = v;
         }
     }
 
@@ -52,18 +91,9 @@ impl NetworkInput {
         reference: Reference<'_>,
         out: &mut [f64],
     ) {
-        match self {
-            NetworkInput::Paper => {
-                let m = joints.len();
-                debug_assert_eq!(out.len(), 4 * m);
-                for (i, &j) in joints.iter().enumerate() {
-                    let [sq, sqd, sqdd, ssgn] = self.slots(m, i);
-                    out[sq] = reference.q[j];
-                    out[sqd] = reference.qd[j];
-                    out[sqdd] = reference.qdd[j];
-                    out[ssgn] = sgn(meas.qd[j]);
-                }
-            }
+        debug_assert_eq!(out.len(), self.n_inputs(joints.len()));
+        for (i, &j) in joints.iter().enumerate() {
+            self.write_joint(joints.len(), i, j, meas, reference, out);
         }
     }
 }

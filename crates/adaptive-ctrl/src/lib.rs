@@ -40,6 +40,7 @@
 // Elementary functions come from `libm`, never the C library (clippy.toml).
 #![deny(clippy::disallowed_methods)]
 
+mod composite;
 mod controller;
 mod decentralized;
 mod error;
@@ -50,11 +51,10 @@ mod nn;
 pub mod paper;
 mod sliding;
 
-pub use controller::{AdaptiveSummary, Controller, Measurement, Reference, euler_step};
+pub use controller::{AdaptiveSummary, Controller, Measurement, Reference, Sample, euler_step};
 pub use decentralized::{Decentralized, JointController};
 pub use error::CtrlError;
 pub use filtered::{filtered_error, filtered_error_scalar, sgn};
-pub use fused::FusedPart;
 pub use input::NetworkInput;
 pub use nn::{NetworkSpec, NnAdaptive};
 pub use sliding::{SlidingGainLaw, SwitchFn};

@@ -4,15 +4,16 @@
 use std::ops::Range;
 
 use faer::{MatMut, MatRef};
-use rbf_net::{Basis, LearningLaw, frobenius_norm};
+use rbf_net::accel::FusedNet;
+use rbf_net::{Basis, LearningLaw, frobenius_norm, network_output, output_and_step};
 
-use crate::controller::{AdaptiveSummary, Controller, Measurement, Reference};
+use crate::composite::{Composite, eps_step};
+use crate::controller::{AdaptiveSummary, Controller, Measurement, Reference, Sample};
 use crate::decentralized::JointController;
 use crate::error::CtrlError;
-use crate::filtered::{filtered_error_scalar, sgn};
-use crate::fused::FusedPart;
+use crate::fused::{FusedPart, Sealed};
 use crate::input::NetworkInput;
-use crate::sliding::{SlidingGainLaw, SwitchFn};
+use crate::sliding::SlidingGainLaw;
 
 /// The network part of an [`NnAdaptive`] controller: a basis, its learning
 /// law, the input map and the initial weights.
@@ -43,6 +44,9 @@ struct Network<B, L> {
     y: Vec<f64>,
     /// Scratch: network output `R_hat = Theta_hat^T Y` (n_outputs).
     r_hat: Vec<f64>,
+    /// Scratch: the weights' rate for the general sampled step
+    /// (`n_basis x n_outputs`, column-major).
+    rate: Vec<f64>,
 }
 
 /// The composite adaptive controller of paper eqs. 13, 14 and 19 on a set of
@@ -79,10 +83,8 @@ struct Network<B, L> {
 #[derive(Debug, Clone)]
 pub struct NnAdaptive<B, L> {
     dof: usize,
-    joints: Vec<usize>,
-    lambda: Vec<f64>,
-    k: Vec<f64>,
-    sliding: Option<SlidingGainLaw>,
+    /// Joints, gains and sliding law: the law around the network.
+    law: Composite,
     network: Option<Network<B, L>>,
     /// Scratch: filtered error of the own joints.
     e_f: Vec<f64>,
@@ -179,15 +181,20 @@ impl<B: Basis, L: LearningLaw> NnAdaptive<B, L> {
                     x: vec![0.0; n_in],
                     y: vec![0.0; n_basis],
                     r_hat: vec![0.0; m],
+                    rate: vec![0.0; n_basis * m],
                 })
             }
         };
+        let input = network.as_ref().map(|n| n.spec.input);
         Ok(Self {
             dof,
-            joints,
-            lambda,
-            k,
-            sliding,
+            law: Composite {
+                joints,
+                lambda,
+                k,
+                sliding,
+                input,
+            },
             network,
             e_f: vec![0.0; m],
         })
@@ -195,15 +202,15 @@ impl<B: Basis, L: LearningLaw> NnAdaptive<B, L> {
 
     /// Diagonal of `Lambda` (eq. 4), one entry per own joint.
     pub fn lambda(&self) -> &[f64] {
-        &self.lambda
+        &self.law.lambda
     }
     /// Diagonal of `K` (eq. 14), one entry per own joint.
     pub fn k(&self) -> &[f64] {
-        &self.k
+        &self.law.k
     }
     /// The sliding gain law, if any.
     pub fn sliding(&self) -> Option<&SlidingGainLaw> {
-        self.sliding.as_ref()
+        self.law.sliding.as_ref()
     }
     /// The network specification, if any.
     pub fn network(&self) -> Option<&NetworkSpec<B, L>> {
@@ -215,99 +222,65 @@ impl<B: Basis, L: LearningLaw> NnAdaptive<B, L> {
     }
     /// Number of network outputs (= number of own joints).
     pub fn n_outputs(&self) -> usize {
-        self.joints.len()
+        self.law.joints.len()
     }
     /// Where `Theta_hat` lives in the flat state (`None` without a network).
     pub fn weights_range(&self) -> Option<Range<usize>> {
         self.network
             .as_ref()
-            .map(|n| 0..n.n_basis * self.joints.len())
+            .map(|n| 0..n.n_basis * self.law.joints.len())
     }
     /// Where `eps_hat` lives in the flat state (`None` without a sliding law).
     pub fn eps_index(&self) -> Option<usize> {
-        self.sliding.as_ref().map(|_| self.n_weights())
+        self.law.sliding.as_ref().map(|_| self.n_weights())
     }
     fn n_weights(&self) -> usize {
         self.network
             .as_ref()
-            .map_or(0, |n| n.n_basis * self.joints.len())
+            .map_or(0, |n| n.n_basis * self.law.joints.len())
     }
     /// View of `Theta_hat` (`n_basis x n_outputs`) inside a flat state of
     /// this controller (`None` without a network).
     pub fn weights<'a>(&self, state: &'a [f64]) -> Option<MatRef<'a, f64>> {
         let n = self.network.as_ref()?;
-        let len = n.n_basis * self.joints.len();
+        let len = n.n_basis * self.law.joints.len();
         Some(MatRef::from_column_major_slice(
             &state[..len],
             n.n_basis,
-            self.joints.len(),
+            self.law.joints.len(),
         ))
     }
     /// Mutable view of `Theta_hat` inside a flat state (`None` without a network).
     pub fn weights_mut<'a>(&self, state: &'a mut [f64]) -> Option<MatMut<'a, f64>> {
         let n = self.network.as_ref()?;
-        let len = n.n_basis * self.joints.len();
+        let len = n.n_basis * self.law.joints.len();
         Some(MatMut::from_column_major_slice_mut(
             &mut state[..len],
             n.n_basis,
-            self.joints.len(),
+            self.law.joints.len(),
         ))
     }
     /// `eps_hat` inside a flat state (`None` without a sliding law).
     pub fn eps_hat(&self, state: &[f64]) -> Option<f64> {
         self.eps_index().map(|i| state[i])
     }
-}
 
-impl<B: Basis, L: LearningLaw> NnAdaptive<B, L> {
-    /// `e_f = edot + Lambda e` with `e = q - q_d` (eqs. 3, 4) into
-    /// `self.e_f`, and the PD torque `u = -K e_f` (eq. 14) of the own joints.
-    /// Returns `|e_f|_1`.
+    /// The slice lengths the controller relies on (debug builds).
     #[inline(always)]
-    fn errors_and_pd(
-        &mut self,
+    fn debug_check(
+        &self,
         meas: Measurement<'_>,
         reference: Reference<'_>,
-        torque_out: &mut [f64],
-    ) -> f64 {
+        state_len: usize,
+        torque_len: usize,
+    ) {
         debug_assert_eq!(meas.q.len(), self.dof);
         debug_assert_eq!(meas.qd.len(), self.dof);
         debug_assert_eq!(reference.q.len(), self.dof);
         debug_assert_eq!(reference.qd.len(), self.dof);
         debug_assert_eq!(reference.qdd.len(), self.dof);
-        debug_assert_eq!(torque_out.len(), self.dof);
-        let mut e_f_l1 = 0.0;
-        for (((&j, &lambda), &k), e_f) in self
-            .joints
-            .iter()
-            .zip(&self.lambda)
-            .zip(&self.k)
-            .zip(&mut self.e_f)
-        {
-            let e = meas.q[j] - reference.q[j];
-            let edot = meas.qd[j] - reference.qd[j];
-            let ef = filtered_error_scalar(e, edot, lambda);
-            *e_f = ef;
-            e_f_l1 += ef.abs();
-            torque_out[j] = -k * ef;
-        }
-        e_f_l1
-    }
-
-    /// Sliding part: `u -= eps_hat switch(e_f)` (eq. 14); returns
-    /// `d(eps_hat)/dt` (eq. 22). Only called with a sliding law.
-    #[inline(always)]
-    fn sliding_torque(&self, eps_hat: f64, e_f_l1: f64, torque_out: &mut [f64]) -> f64 {
-        let Some(s) = &self.sliding else {
-            return 0.0;
-        };
-        let joints = self.joints.iter().zip(&self.e_f);
-        // One loop per switching function (the match outside the loop).
-        match s.switch() {
-            SwitchFn::Sign => joints.for_each(|(&j, &ef)| torque_out[j] -= eps_hat * sgn(ef)),
-            switch => joints.for_each(|(&j, &ef)| torque_out[j] -= eps_hat * switch.eval(ef)),
-        }
-        s.rate(e_f_l1, eps_hat)
+        debug_assert_eq!(torque_len, self.dof);
+        debug_assert_eq!(state_len, self.state_len());
     }
 }
 
@@ -317,7 +290,7 @@ impl<B: Basis, L: LearningLaw> Controller for NnAdaptive<B, L> {
     }
 
     fn state_len(&self) -> usize {
-        self.n_weights() + usize::from(self.sliding.is_some())
+        self.n_weights() + usize::from(self.law.sliding.is_some())
     }
 
     fn init_state(&self, out: &mut [f64]) {
@@ -326,7 +299,7 @@ impl<B: Basis, L: LearningLaw> Controller for NnAdaptive<B, L> {
         if let Some(n) = &self.network {
             out[..nw].fill(n.spec.theta_init);
         }
-        if let Some(s) = &self.sliding {
+        if let Some(s) = &self.law.sliding {
             out[nw] = s.eps_init();
         }
     }
@@ -340,79 +313,73 @@ impl<B: Basis, L: LearningLaw> Controller for NnAdaptive<B, L> {
         torque_out: &mut [f64],
         state_rate_out: &mut [f64],
     ) {
-        debug_assert_eq!(meas.q.len(), self.dof);
-        debug_assert_eq!(meas.qd.len(), self.dof);
-        debug_assert_eq!(reference.q.len(), self.dof);
-        debug_assert_eq!(reference.qd.len(), self.dof);
-        debug_assert_eq!(reference.qdd.len(), self.dof);
-        debug_assert_eq!(torque_out.len(), self.dof);
-        debug_assert_eq!(state.len(), self.state_len());
+        self.debug_check(meas, reference, state.len(), torque_out.len());
         debug_assert_eq!(state_rate_out.len(), self.state_len());
-
         let nw = self.n_weights();
-        let e_f_l1 = self.errors_and_pd(meas, reference, torque_out);
-
-        // Network: u -= Theta_hat^T Y(x) (eqs. 13, 19); Theta_hat' from the law.
+        let Self {
+            law, network, e_f, ..
+        } = self;
+        let x = network.as_mut().map_or(&mut [][..], |n| &mut n.x[..]);
+        let l1 = law.errors(meas, reference, e_f, x);
         let (state_w, state_eps) = state.split_at(nw);
         let (rate_w, rate_eps) = state_rate_out.split_at_mut(nw);
-        if let Some(n) = &mut self.network {
-            n.spec.input.build(&self.joints, meas, reference, &mut n.x);
-            n.spec.basis.eval(&n.x, &mut n.y);
-            let m = self.joints.len();
-            let w = MatRef::from_column_major_slice(state_w, n.n_basis, m);
-            let w_rate = MatMut::from_column_major_slice_mut(rate_w, n.n_basis, m);
-            // R_hat and Theta_hat' in one pass over Theta_hat (e_f is known).
-            n.spec
-                .law
-                .output_and_rate(&n.y, &self.e_f, w, &mut n.r_hat, w_rate);
-            for (&j, &r) in self.joints.iter().zip(&n.r_hat) {
-                torque_out[j] -= r;
+        // The network: R_hat = Theta_hat^T Y(x) (eq. 19) and Theta_hat'.
+        let r: &[f64] = match network {
+            Some(n) => {
+                n.spec.basis.eval(&n.x, &mut n.y);
+                let m = e_f.len();
+                let w = MatRef::from_column_major_slice(state_w, n.n_basis, m);
+                network_output(w, &n.y, &mut n.r_hat);
+                let rate = MatMut::from_column_major_slice_mut(rate_w, n.n_basis, m);
+                n.spec.law.weight_rate(&n.y, e_f, w, rate);
+                &n.r_hat
             }
-        }
-
-        // Sliding part: u -= eps_hat switch(e_f) (eq. 14); eps_hat' by eq. 22.
-        if let Some(eps_hat) = state_eps.first() {
-            rate_eps[0] = self.sliding_torque(*eps_hat, e_f_l1, torque_out);
+            None => &[],
+        };
+        let eps_hat = state_eps.first().copied().unwrap_or(0.0);
+        law.torques(e_f, r, eps_hat, torque_out);
+        // eps_hat' by eq. 22.
+        if let (Some(s), Some(out)) = (&law.sliding, rate_eps.first_mut()) {
+            *out = s.rate(l1, eps_hat);
         }
     }
 
-    /// One pass: torque, and the network weights stepped by the law's fused
-    /// [`LearningLaw::output_and_step`] (which projects them); `eps_hat` by
-    /// `eps_hat + ts * rate`. Bit-identical to the default.
+    /// The torque of `evaluate`; the network's weights stepped by
+    /// [`rbf_net::output_and_step`], `eps_hat` by `eps_hat + ts * rate`.
+    /// `rate_scratch` is not used.
     fn evaluate_and_step(
         &mut self,
-        _t: f64,
-        meas: Measurement<'_>,
-        reference: Reference<'_>,
-        ts: f64,
+        sample: &Sample<'_>,
         state: &mut [f64],
         torque_out: &mut [f64],
-        rate_scratch: &mut [f64],
+        _rate_scratch: &mut [f64],
     ) {
-        debug_assert_eq!(state.len(), self.state_len());
-        debug_assert_eq!(rate_scratch.len(), self.state_len());
+        let (meas, reference, ts) = (sample.meas, sample.reference, sample.ts);
+        self.debug_check(meas, reference, state.len(), torque_out.len());
         let nw = self.n_weights();
-        let e_f_l1 = self.errors_and_pd(meas, reference, torque_out);
-
+        let Self {
+            law, network, e_f, ..
+        } = self;
+        let x = network.as_mut().map_or(&mut [][..], |n| &mut n.x[..]);
+        let l1 = law.errors(meas, reference, e_f, x);
         let (state_w, state_eps) = state.split_at_mut(nw);
-        if let Some(n) = &mut self.network {
-            n.spec.input.build(&self.joints, meas, reference, &mut n.x);
-            n.spec.basis.eval(&n.x, &mut n.y);
-            let m = self.joints.len();
-            let w = MatMut::from_column_major_slice_mut(state_w, n.n_basis, m);
-            let scratch =
-                MatMut::from_column_major_slice_mut(&mut rate_scratch[..nw], n.n_basis, m);
-            n.spec
-                .law
-                .output_and_step(&n.y, &self.e_f, ts, w, &mut n.r_hat, scratch);
-            for (&j, &r) in self.joints.iter().zip(&n.r_hat) {
-                torque_out[j] -= r;
+        let r: &[f64] = match network {
+            Some(n) => {
+                n.spec.basis.eval(&n.x, &mut n.y);
+                let m = e_f.len();
+                let w = MatMut::from_column_major_slice_mut(state_w, n.n_basis, m);
+                let rate = MatMut::from_column_major_slice_mut(&mut n.rate, n.n_basis, m);
+                output_and_step(&n.spec.law, &n.y, e_f, ts, w, &mut n.r_hat, rate);
+                &n.r_hat
             }
-        }
-
-        if let Some(eps_hat) = state_eps.first_mut() {
-            let rate = self.sliding_torque(*eps_hat, e_f_l1, torque_out);
-            *eps_hat += ts * rate;
+            None => &[],
+        };
+        match (&law.sliding, state_eps.first_mut()) {
+            (Some(s), Some(eps_hat)) => {
+                law.torques(e_f, r, *eps_hat, torque_out);
+                *eps_hat = eps_step(s, l1, *eps_hat, ts);
+            }
+            _ => law.torques(e_f, r, 0.0, torque_out),
         }
     }
 
@@ -437,22 +404,16 @@ impl<B: Basis, L: LearningLaw> Controller for NnAdaptive<B, L> {
 
 impl<B: Basis, L: LearningLaw> JointController for NnAdaptive<B, L> {
     fn joints(&self) -> &[usize] {
-        &self.joints
+        &self.law.joints
     }
 
-    /// `Some` with a network whose basis is a [`rbf_net::SeparableGaussian`]
-    /// and whose law has a [`LearningLaw::scalar_leakage`] form (whether the
-    /// fused networks accept it is decided by [`rbf_net::FusedNets`]).
-    fn fused_part(&self) -> Option<FusedPart<'_>> {
+    fn fused_part(&self, _: Sealed, state_at: usize) -> Option<FusedPart<'_>> {
         let n = self.network.as_ref()?;
+        let net = FusedNet::new(&n.spec.basis, &n.spec.law, self.law.joints.len(), state_at)?;
         Some(FusedPart {
-            joints: &self.joints,
-            lambda: &self.lambda,
-            k: &self.k,
-            sliding: self.sliding.as_ref(),
-            basis: n.spec.basis.as_separable()?,
-            law: n.spec.law.scalar_leakage()?,
-            input: n.spec.input,
+            law: &self.law,
+            net,
+            eps_at: self.eps_index().map(|i| state_at + i),
         })
     }
 }

@@ -17,9 +17,7 @@
 use std::fmt;
 use std::str::FromStr;
 
-use rbf_net::{
-    AnyBasis, AnyLaw, Basis, EModification, Gradient, LearningLaw, LearningRate, SeparableGaussian,
-};
+use rbf_net::{AnyBasis, AnyLaw, Basis, GradientLaw, LearningLaw, LearningRate, SeparableGaussian};
 
 use crate::decentralized::Decentralized;
 use crate::error::CtrlError;
@@ -208,10 +206,10 @@ fn any_part(
 ) -> Result<NnAdaptive<AnyBasis, AnyLaw>, CtrlError> {
     let network = if variant.has_network() {
         let rate = LearningRate::Scalar(gains.eta);
-        let law = match variant {
-            PaperVariant::NnPlain => AnyLaw::Gradient(Gradient::new(rate)?),
-            _ => AnyLaw::EModification(EModification::new(rate, gains.delta)?),
-        };
+        let law = AnyLaw::Gradient(match variant {
+            PaperVariant::NnPlain => GradientLaw::plain(rate)?,
+            _ => GradientLaw::e_modification(rate, gains.delta)?,
+        });
         Some(NetworkSpec {
             basis: AnyBasis::Separable(basis(NetworkInput::Paper.n_inputs(joints.len()))?),
             law,
@@ -248,17 +246,16 @@ pub fn controller_with(
 /// anywhere in the step), for benchmarking the monomorphic path. Same
 /// numbers as `controller(PaperVariant::Nn)`.
 pub fn controller_static()
--> Result<Decentralized<NnAdaptive<SeparableGaussian, EModification>>, CtrlError> {
+-> Result<Decentralized<NnAdaptive<SeparableGaussian, GradientLaw>>, CtrlError> {
     let gains = PaperGains::PAPER;
-    let make =
-        |joints: &[usize]| -> Result<NnAdaptive<SeparableGaussian, EModification>, CtrlError> {
-            let network = NetworkSpec {
-                basis: basis(NetworkInput::Paper.n_inputs(joints.len()))?,
-                law: EModification::new(LearningRate::Scalar(gains.eta), gains.delta)?,
-                input: NetworkInput::Paper,
-                theta_init: gains.theta_init,
-            };
-            part(joints, &gains, true, Some(network))
+    let make = |joints: &[usize]| -> Result<NnAdaptive<SeparableGaussian, GradientLaw>, CtrlError> {
+        let network = NetworkSpec {
+            basis: basis(NetworkInput::Paper.n_inputs(joints.len()))?,
+            law: GradientLaw::e_modification(LearningRate::Scalar(gains.eta), gains.delta)?,
+            input: NetworkInput::Paper,
+            theta_init: gains.theta_init,
         };
+        part(joints, &gains, true, Some(network))
+    };
     Decentralized::new(DOF, vec![make(&NN1_JOINTS)?, make(&NN2_JOINTS)?])
 }

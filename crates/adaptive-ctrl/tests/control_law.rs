@@ -15,9 +15,7 @@ use adaptive_ctrl::{
 };
 use faer::MatMut;
 use proptest::prelude::*;
-use rbf_net::{
-    Basis, EModification, Gradient, LearningLaw, LearningRate, Projection, frobenius_norm,
-};
+use rbf_net::{Basis, GradientLaw, LearningLaw, LearningRate, Projection, frobenius_norm};
 
 /// Test basis: Y(x) = x (so Theta^T Y exposes the input vector x itself).
 #[derive(Clone, Debug)]
@@ -79,7 +77,7 @@ proptest! {
               rq in prop::array::uniform4(-2.0f64..2.0), rqd in prop::array::uniform4(-2.0f64..2.0),
               l in prop::array::uniform2(0.5f64..20.0), k in prop::array::uniform2(1.0f64..200.0)) {
         let joints = vec![3, 1];
-        let mut c: NnAdaptive<IdentityBasis, Gradient> =
+        let mut c: NnAdaptive<IdentityBasis, GradientLaw> =
             NnAdaptive::new(4, joints.clone(), l.to_vec(), k.to_vec(), None, None).unwrap();
         prop_assert_eq!(c.state_len(), 0);
         let mut u = [11.0, f64::NAN, 13.0, f64::NAN];
@@ -107,7 +105,7 @@ proptest! {
         let (lam, kk) = ([10.0, 4.0], [100.0, 30.0]);
         let switch = match switch_kind { 0 => SwitchFn::Sign, 1 => SwitchFn::Sat { phi }, _ => SwitchFn::Tanh { phi } };
         let sliding = SlidingGainLaw::new(eta_eps, sigma, eps_0, switch).unwrap();
-        let law = EModification::new(LearningRate::Scalar(eta), delta).unwrap();
+        let law = GradientLaw::e_modification(LearningRate::Scalar(eta), delta).unwrap();
         let spec = NetworkSpec { basis: IdentityBasis(8), law, input: NetworkInput::Paper, theta_init: 0.0 };
         let mut c = NnAdaptive::new(3, joints.to_vec(), lam.to_vec(), kk.to_vec(), Some(sliding), Some(spec)).unwrap();
         prop_assert_eq!(c.state_len(), 8 * 2 + 1);
@@ -190,7 +188,7 @@ fn pd_smc_law() {
         .unwrap()
         .with_eps_init(0.2)
         .unwrap();
-    let mut c: NnAdaptive<IdentityBasis, Gradient> = NnAdaptive::new(
+    let mut c: NnAdaptive<IdentityBasis, GradientLaw> = NnAdaptive::new(
         2,
         vec![0, 1],
         vec![10.0, 10.0],
@@ -229,7 +227,7 @@ fn pd_smc_law() {
 /// `project_state` forwards to the law's projection on the weight view.
 #[test]
 fn project_state_forwards_to_law() {
-    let law = Projection::new(Gradient::new(LearningRate::Scalar(0.1)).unwrap(), 1.0).unwrap();
+    let law = Projection::new(GradientLaw::plain(LearningRate::Scalar(0.1)).unwrap(), 1.0).unwrap();
     let spec = NetworkSpec {
         basis: IdentityBasis(4),
         law,

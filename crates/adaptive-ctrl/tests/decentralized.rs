@@ -11,14 +11,14 @@ use adaptive_ctrl::{
     NetworkSpec, NnAdaptive, Reference,
 };
 use proptest::prelude::*;
-use rbf_net::{AnyBasis, AnyLaw, EModification, LearningRate};
+use rbf_net::{AnyBasis, AnyLaw, GradientLaw, LearningRate};
 
 fn any_part(joints: &[usize]) -> NnAdaptive<AnyBasis, AnyLaw> {
     let g = PaperGains::PAPER;
     let spec = NetworkSpec {
         basis: AnyBasis::Separable(paper::basis(4 * joints.len()).unwrap()),
-        law: AnyLaw::EModification(
-            EModification::new(LearningRate::Scalar(g.eta), g.delta).unwrap(),
+        law: AnyLaw::Gradient(
+            GradientLaw::e_modification(LearningRate::Scalar(g.eta), g.delta).unwrap(),
         ),
         input: NetworkInput::Paper,
         theta_init: 0.0,

@@ -14,21 +14,21 @@
 use adaptive_ctrl::paper::{self, PaperGains, PaperVariant};
 use adaptive_ctrl::{
     Controller, Decentralized, Measurement, NetworkInput, NetworkSpec, NnAdaptive, Reference,
-    SlidingGainLaw, SwitchFn,
+    Sample, SlidingGainLaw, SwitchFn,
 };
 use proptest::prelude::*;
-use rbf_net::{AnyBasis, AnyLaw, EModification, Gradient, LearningRate, SigmaModification};
+use rbf_net::{AnyBasis, AnyLaw, GradientLaw, LearningRate};
 
 fn bits(v: &[f64]) -> Vec<u64> {
     v.iter().map(|x| x.to_bits()).collect()
 }
 
-type Sample = ([f64; 3], [f64; 3], [f64; 3], [f64; 3], [f64; 3]);
+type Case = ([f64; 3], [f64; 3], [f64; 3], [f64; 3], [f64; 3]);
 
 /// Measurement and reference of the paper's magnitudes; now and then a
 /// velocity of exactly zero (`sgn = 0`), and now and then a reference far
 /// outside the basis grid (the fused kernel declines such inputs).
-fn sample() -> impl Strategy<Value = Sample> {
+fn sample() -> impl Strategy<Value = Case> {
     let v = || {
         prop_oneof![
             8 => -2.0..2.0f64,
@@ -42,7 +42,7 @@ fn sample() -> impl Strategy<Value = Sample> {
 
 /// Run the same samples through `ctrl` fused and not fused, from the same
 /// perturbed initial state, comparing torque and state bits at every step.
-fn check(ctrl: &Decentralized<NnAdaptive<AnyBasis, AnyLaw>>, samples: &[Sample], ts: f64) {
+fn check(ctrl: &Decentralized<NnAdaptive<AnyBasis, AnyLaw>>, samples: &[Case], ts: f64) {
     let mut fused = ctrl.clone();
     fused.set_fused(true);
     let mut plain = ctrl.clone();
@@ -73,8 +73,28 @@ fn check(ctrl: &Decentralized<NnAdaptive<AnyBasis, AnyLaw>>, samples: &[Sample],
         plain.evaluate(t, meas, reference, &s_p, &mut ue_p, &mut re_p);
         assert_eq!(bits(&ue_f), bits(&ue_p), "evaluate torque at sample {k}");
         assert_eq!(bits(&re_f), bits(&re_p), "evaluate rates at sample {k}");
-        fused.evaluate_and_step(t, meas, reference, ts, &mut s_f, &mut u_f, &mut r_f);
-        plain.evaluate_and_step(t, meas, reference, ts, &mut s_p, &mut u_p, &mut r_p);
+        fused.evaluate_and_step(
+            &Sample {
+                t,
+                ts,
+                meas,
+                reference,
+            },
+            &mut s_f,
+            &mut u_f,
+            &mut r_f,
+        );
+        plain.evaluate_and_step(
+            &Sample {
+                t,
+                ts,
+                meas,
+                reference,
+            },
+            &mut s_p,
+            &mut u_p,
+            &mut r_p,
+        );
         assert_eq!(bits(&u_f), bits(&u_p), "torque at sample {k}");
         assert_eq!(bits(&s_f), bits(&s_p), "state at sample {k}");
         assert_eq!(
@@ -111,17 +131,19 @@ fn part(joints: &[usize], law: AnyLaw, switch: Option<SwitchFn>) -> NnAdaptive<A
 }
 
 fn emod(delta: f64) -> AnyLaw {
-    EModification::new(LearningRate::Scalar(0.109), delta)
+    GradientLaw::e_modification(LearningRate::Scalar(0.109), delta)
         .unwrap()
         .into()
 }
 
 /// Controllers that take the fused step (on CPUs with AVX2 and FMA).
 fn fused_controllers() -> Vec<Decentralized<NnAdaptive<AnyBasis, AnyLaw>>> {
-    let sigma: AnyLaw = SigmaModification::new(LearningRate::Scalar(0.2), 0.03)
+    let sigma: AnyLaw = GradientLaw::sigma_modification(LearningRate::Scalar(0.2), 0.03)
         .unwrap()
         .into();
-    let grad: AnyLaw = Gradient::new(LearningRate::Scalar(0.05)).unwrap().into();
+    let grad: AnyLaw = GradientLaw::plain(LearningRate::Scalar(0.05))
+        .unwrap()
+        .into();
     vec![
         paper::controller(PaperVariant::Nn).unwrap(),
         paper::controller(PaperVariant::NnPlain).unwrap(),
@@ -160,7 +182,7 @@ fn the_paper_controller_and_the_others_above_take_the_fused_step() {
     assert!(!wide.is_fused());
     // A diagonal learning rate has no scalar-leakage form.
     let g = PaperGains::PAPER;
-    let diag: AnyLaw = EModification::new(LearningRate::Diagonal(vec![0.1; 88]), 0.01)
+    let diag: AnyLaw = GradientLaw::e_modification(LearningRate::Diagonal(vec![0.1; 88]), 0.01)
         .unwrap()
         .into();
     let diag_part = paper::part(&[0, 1], &g, true, Some(net(8, diag))).unwrap();

@@ -34,7 +34,7 @@ use adaptive_ctrl::{
 };
 use faer::{Mat, MatMut, MatRef};
 use proptest::prelude::*;
-use rbf_net::{Basis, EModification, LearningLaw, LearningRate, RbfError, SeparableGaussian};
+use rbf_net::{Basis, GradientLaw, LearningLaw, LearningRate, RbfError, SeparableGaussian};
 use robot_model::{CylindricalParams, CylindricalRobot, DynamicsWorkspace, RobotDynamics};
 
 const N: usize = 3;
@@ -457,11 +457,13 @@ impl<L: LearningLaw> LearningLaw for Flipped<L> {
 
 fn flipped_controller(
     gains: &PaperGains,
-) -> Decentralized<NnAdaptive<SeparableGaussian, Flipped<EModification>>> {
+) -> Decentralized<NnAdaptive<SeparableGaussian, Flipped<GradientLaw>>> {
     let make = |joints: &[usize]| {
         let spec = NetworkSpec {
             basis: paper::basis(4 * joints.len()).unwrap(),
-            law: Flipped(EModification::new(LearningRate::Scalar(gains.eta), gains.delta).unwrap()),
+            law: Flipped(
+                GradientLaw::e_modification(LearningRate::Scalar(gains.eta), gains.delta).unwrap(),
+            ),
             input: NetworkInput::Paper,
             theta_init: 0.0,
         };
@@ -500,9 +502,9 @@ proptest! {
 #[test]
 fn flipped_law_negates_rate() {
     let gains = PaperGains::PAPER;
-    let law = EModification::new(LearningRate::Scalar(gains.eta), gains.delta).unwrap();
+    let law = GradientLaw::e_modification(LearningRate::Scalar(gains.eta), gains.delta).unwrap();
     let flipped =
-        Flipped(EModification::new(LearningRate::Scalar(gains.eta), gains.delta).unwrap());
+        Flipped(GradientLaw::e_modification(LearningRate::Scalar(gains.eta), gains.delta).unwrap());
     let y = [0.5, 0.25];
     let e_f = [1.0];
     let w = [0.1, -0.2];

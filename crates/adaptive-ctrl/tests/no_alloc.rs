@@ -7,7 +7,7 @@
 //! deliberate allocation.
 
 use adaptive_ctrl::paper::{self, PaperVariant};
-use adaptive_ctrl::{AdaptiveSummary, Controller, Measurement, Reference};
+use adaptive_ctrl::{AdaptiveSummary, Controller, Measurement, Reference, Sample};
 
 use alloc_count::count_allocs;
 
@@ -44,14 +44,16 @@ fn run_steps<C: Controller>(ctrl: &mut C) -> u64 {
             ctrl.project_state(&mut state);
             ctrl.summarize(&state, &mut summaries);
             ctrl.evaluate_and_step(
-                t,
-                Measurement { q: &q, qd: &qd },
-                Reference {
-                    q: &rq,
-                    qd: &rqd,
-                    qdd: &rqdd,
+                &Sample {
+                    t,
+                    ts: 1e-4,
+                    meas: Measurement { q: &q, qd: &qd },
+                    reference: Reference {
+                        q: &rq,
+                        qd: &rqd,
+                        qdd: &rqdd,
+                    },
                 },
-                1e-4,
                 &mut state,
                 &mut u,
                 &mut rate,

@@ -12,21 +12,18 @@
 use adaptive_ctrl::paper::{self, PaperGains, PaperVariant};
 use adaptive_ctrl::{
     Controller, Decentralized, Measurement, NetworkInput, NetworkSpec, NnAdaptive, Reference,
-    euler_step,
+    Sample, euler_step,
 };
 use proptest::prelude::*;
-use rbf_net::{
-    AnyBasis, AnyLaw, DeadZone, EModification, Gradient, LearningRate, Projection,
-    SigmaModification,
-};
+use rbf_net::{AnyBasis, AnyLaw, DeadZone, GradientLaw, LearningRate, Projection};
 
 fn bits(v: &[f64]) -> Vec<u64> {
     v.iter().map(|x| x.to_bits()).collect()
 }
 
-type Sample = ([f64; 3], [f64; 3], [f64; 3], [f64; 3], [f64; 3]);
+type Case = ([f64; 3], [f64; 3], [f64; 3], [f64; 3], [f64; 3]);
 
-fn sample() -> impl Strategy<Value = Sample> {
+fn sample() -> impl Strategy<Value = Case> {
     let a = || prop::array::uniform3(-2.0f64..2.0);
     (a(), a(), a(), a(), a())
 }
@@ -42,11 +39,7 @@ fn state_close(a: &[f64], b: &[f64]) -> bool {
 /// Run `samples` through both paths from the same initial state (perturbed
 /// so that no weight is trivially zero); compare the torque bitwise and the
 /// state to rounding, then continue both from the first path's state.
-fn check<C: Controller + Clone>(
-    ctrl: &C,
-    samples: &[Sample],
-    ts: f64,
-) -> Result<(), TestCaseError> {
+fn check<C: Controller + Clone>(ctrl: &C, samples: &[Case], ts: f64) -> Result<(), TestCaseError> {
     let (mut a, mut b) = (ctrl.clone(), ctrl.clone());
     let n = ctrl.state_len();
     let mut s_a = vec![0.0; n];
@@ -68,7 +61,17 @@ fn check<C: Controller + Clone>(
         a.evaluate(t, meas, reference, &s_a, &mut u_a, &mut rate_a);
         euler_step(ts, &rate_a, &mut s_a);
         a.project_state(&mut s_a);
-        b.evaluate_and_step(t, meas, reference, ts, &mut s_b, &mut u_b, &mut rate_b);
+        b.evaluate_and_step(
+            &Sample {
+                t,
+                ts,
+                meas,
+                reference,
+            },
+            &mut s_b,
+            &mut u_b,
+            &mut rate_b,
+        );
         prop_assert_eq!(bits(&u_a), bits(&u_b), "torque, sample {}", k);
         prop_assert!(state_close(&s_a, &s_b), "state, sample {}", k);
         s_b.copy_from_slice(&s_a);
@@ -103,9 +106,7 @@ fn with_law(law: AnyLaw, diag: bool, sliding: bool) -> Decentralized<NnAdaptive<
 /// `law` with its learning rate replaced by `eta`.
 fn relabel(law: &AnyLaw, eta: LearningRate) -> AnyLaw {
     match law {
-        AnyLaw::Gradient(_) => Gradient::new(eta).unwrap().into(),
-        AnyLaw::EModification(l) => EModification::new(eta, l.delta()).unwrap().into(),
-        AnyLaw::SigmaModification(l) => SigmaModification::new(eta, l.sigma()).unwrap().into(),
+        AnyLaw::Gradient(l) => GradientLaw::new(eta, l.leakage()).unwrap().into(),
         AnyLaw::Projection(p) => Projection::new(relabel(p.inner(), eta), p.bound())
             .unwrap()
             .into(),
@@ -117,9 +118,9 @@ fn relabel(law: &AnyLaw, eta: LearningRate) -> AnyLaw {
 
 fn laws() -> Vec<AnyLaw> {
     let eta = LearningRate::Scalar(0.109);
-    let g = Gradient::new(eta.clone()).unwrap();
-    let em = EModification::new(eta.clone(), 0.01).unwrap();
-    let sm = SigmaModification::new(eta, 0.2).unwrap();
+    let g = GradientLaw::plain(eta.clone()).unwrap();
+    let em = GradientLaw::e_modification(eta.clone(), 0.01).unwrap();
+    let sm = GradientLaw::sigma_modification(eta, 0.2).unwrap();
     vec![
         g.clone().into(),
         em.clone().into(),
@@ -172,11 +173,51 @@ fn comparison_detects_a_different_step() {
         qd: &qd,
         qdd: &qd,
     };
-    a.evaluate_and_step(0.0, m, r, 1e-4, &mut s_a, &mut u, &mut r_a);
-    b.evaluate_and_step(0.0, m, r, 1e-4 * (1.0 + 1e-12), &mut s_b, &mut u, &mut r_b);
+    a.evaluate_and_step(
+        &Sample {
+            t: 0.0,
+            ts: 1e-4,
+            meas: m,
+            reference: r,
+        },
+        &mut s_a,
+        &mut u,
+        &mut r_a,
+    );
+    b.evaluate_and_step(
+        &Sample {
+            t: 0.0,
+            ts: 1e-4 * (1.0 + 1e-12),
+            meas: m,
+            reference: r,
+        },
+        &mut s_b,
+        &mut u,
+        &mut r_b,
+    );
     assert_ne!(bits(&s_a), bits(&s_b));
     let (mut s_a, mut s_b) = (vec![0.1; n], vec![0.1; n]);
-    a.evaluate_and_step(0.0, m, r, 0.05, &mut s_a, &mut u, &mut r_a);
-    b.evaluate_and_step(0.0, m, r, 0.05 * (1.0 + 1e-6), &mut s_b, &mut u, &mut r_b);
+    a.evaluate_and_step(
+        &Sample {
+            t: 0.0,
+            ts: 0.05,
+            meas: m,
+            reference: r,
+        },
+        &mut s_a,
+        &mut u,
+        &mut r_a,
+    );
+    b.evaluate_and_step(
+        &Sample {
+            t: 0.0,
+            ts: 0.05 * (1.0 + 1e-6),
+            meas: m,
+            reference: r,
+        },
+        &mut s_b,
+        &mut u,
+        &mut r_b,
+    );
     assert!(!state_close(&s_a, &s_b));
 }

@@ -9,18 +9,18 @@ use adaptive_ctrl::paper::{self, PaperGains, PaperVariant};
 use adaptive_ctrl::{
     CtrlError, Decentralized, NetworkInput, NetworkSpec, NnAdaptive, SlidingGainLaw, SwitchFn,
 };
-use rbf_net::{EModification, LearningRate, SeparableGaussian};
+use rbf_net::{GradientLaw, LearningRate, SeparableGaussian};
 
-type Nn = NnAdaptive<SeparableGaussian, EModification>;
+type Nn = NnAdaptive<SeparableGaussian, GradientLaw>;
 
 fn pd(dof: usize, joints: Vec<usize>, lambda: Vec<f64>, k: Vec<f64>) -> Result<Nn, CtrlError> {
     NnAdaptive::new(dof, joints, lambda, k, None, None)
 }
 
-fn spec(n_inputs: usize, eta: LearningRate) -> NetworkSpec<SeparableGaussian, EModification> {
+fn spec(n_inputs: usize, eta: LearningRate) -> NetworkSpec<SeparableGaussian, GradientLaw> {
     NetworkSpec {
         basis: paper::basis(n_inputs).unwrap(),
-        law: EModification::new(eta, 0.01).unwrap(),
+        law: GradientLaw::e_modification(eta, 0.01).unwrap(),
         input: NetworkInput::Paper,
         theta_init: 0.0,
     }

@@ -10,8 +10,7 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 use faer::{MatMut, MatRef};
 use rbf_net::{
-    Basis, EModification, JointGaussian, LearningLaw, LearningRate, SeparableGaussian,
-    network_output,
+    Basis, GradientLaw, JointGaussian, LearningLaw, LearningRate, SeparableGaussian, network_output,
 };
 
 /// NN1 and NN2 inputs at `n` times over one period of the paper's path
@@ -129,7 +128,7 @@ fn bench_output_and_law(c: &mut Criterion) {
         })
     });
 
-    let law = EModification::new(LearningRate::Scalar(0.109), 0.01).unwrap();
+    let law = GradientLaw::e_modification(LearningRate::Scalar(0.109), 0.01).unwrap();
     let ts = 1e-4;
     let e_f = [0.013, -0.021];
     let mut theta = w1.clone();

@@ -4,24 +4,29 @@ use faer::{Mat, MatMut, MatRef};
 
 use crate::{Basis, RbfError};
 
-/// Dot product with four independent accumulators (fixed order, so the result
-/// is deterministic; lets LLVM pipeline/vectorize the reduction).
+/// Dot product with four independent accumulators: element `i < 4
+/// floor(n/4)` into `s[i mod 4]`, the rest into `tail` in order, then
+/// `((s0 + s1) + (s2 + s3)) + tail` (a fixed order, so the result is
+/// deterministic; the four chains pipeline). Index loops, so that it
+/// inlines into the vector kernels whole.
 #[inline(always)]
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
-    debug_assert_eq!(a.len(), b.len());
-    let n4 = a.len() / 4 * 4;
-    let (a4, ar) = a.split_at(n4);
-    let (b4, br) = b.split_at(n4);
+    let n = a.len();
+    let b = &b[..n];
+    let n4 = n / 4 * 4;
     let mut s = [0.0f64; 4];
-    for (x, y) in a4.chunks_exact(4).zip(b4.chunks_exact(4)) {
-        s[0] += x[0] * y[0];
-        s[1] += x[1] * y[1];
-        s[2] += x[2] * y[2];
-        s[3] += x[3] * y[3];
+    let mut i = 0;
+    while i < n4 {
+        s[0] += a[i] * b[i];
+        s[1] += a[i + 1] * b[i + 1];
+        s[2] += a[i + 2] * b[i + 2];
+        s[3] += a[i + 3] * b[i + 3];
+        i += 4;
     }
     let mut tail = 0.0;
-    for (x, y) in ar.iter().zip(br) {
-        tail += x * y;
+    while i < n {
+        tail += a[i] * b[i];
+        i += 1;
     }
     ((s[0] + s[1]) + (s[2] + s[3])) + tail
 }
@@ -48,47 +53,29 @@ pub(crate) fn dot_cols(a: MatRef<'_, f64>, b: MatRef<'_, f64>, j: usize) -> f64 
 /// `out = weights^T y` (eq. 19): `weights` is `n_basis x n_outputs`, `y` has
 /// `n_basis` entries, `out` has `n_outputs`. Does not allocate.
 ///
-/// Each output is summed by fused multiply-adds into sixteen accumulators
-/// in a fixed order: chunk `k` of four rows (rows `4k..4k+4`, for the first
-/// `4 floor(n/4)`) into `s[k mod 4][0..4]`, the remaining rows into a scalar
-/// `tail`, in order; then `v_l = (s[0][l] + s[1][l]) + (s[2][l] + s[3][l])`
-/// and `((v_0 + v_1) + (v_2 + v_3)) + tail`. Every fused pass of the
-/// learning laws uses the same association, so their outputs have the same
-/// bits. Column-contiguous views (row stride 1, e.g. built by
-/// `MatRef::from_column_major_slice`) take the vectorized pass (AVX2 and FMA
-/// when the CPU has them); other views use element access with the same
-/// operations (same bits).
+/// Each output is summed in a fixed order, so that every view and every
+/// pass gives it the same bits: the rows `4k..4k+4` of the first
+/// `4 floor(n/4)` go, by fused multiply-adds, into the accumulators
+/// `s[k mod 4][0..4]`, the remaining rows into a scalar `tail` in order;
+/// then `v_l = (s[0][l] + s[1][l]) + (s[2][l] + s[3][l])` and the output is
+/// `((v_0 + v_1) + (v_2 + v_3)) + tail`. Views with contiguous columns take
+/// the accelerated pass, which has these bits.
 ///
 /// Panics if the shapes disagree (`weights.nrows() != y.len()` or
 /// `weights.ncols() != out.len()`).
 pub fn network_output(weights: MatRef<'_, f64>, y: &[f64], out: &mut [f64]) {
     assert_eq!(weights.nrows(), y.len(), "weights must have n_basis rows");
     assert_eq!(weights.ncols(), out.len(), "one output per weight column");
-    let n = weights.nrows();
-    if let Some(w) = weights.try_as_col_major() {
-        if out.len() <= 1 || w.col_stride() == n as isize {
-            // SAFETY: row stride 1 and column stride n (or a single column):
-            // the elements are the n m consecutive ones from the base pointer.
-            let dense = unsafe { core::slice::from_raw_parts(w.as_ptr(), n * out.len()) };
-            crate::step::output_dense(crate::step::Compiled::Best, dense, y, out);
-        } else {
-            for (j, o) in out.iter_mut().enumerate() {
-                crate::step::output_dense(
-                    crate::step::Compiled::Best,
-                    w.col(j).as_slice(),
-                    y,
-                    core::slice::from_mut(o),
-                );
-            }
-        }
+    if crate::accel::pass::output(weights, y, out) {
         return;
     }
+    let n = y.len();
     let n4 = n / 4 * 4;
     for (j, o) in out.iter_mut().enumerate() {
         let mut s = [[0.0f64; 4]; 4];
         for i in 0..n4 {
-            let (q, l) = (i / 4 % 4, i % 4);
-            s[q][l] = weights[(i, j)].mul_add(y[i], s[q][l]);
+            let (k, l) = (i / 4, i % 4);
+            s[k % 4][l] = weights[(i, j)].mul_add(y[i], s[k % 4][l]);
         }
         let mut tail = 0.0f64;
         for i in n4..n {

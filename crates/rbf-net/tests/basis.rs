@@ -1,15 +1,16 @@
 //! Law checked: every basis evaluates the Gaussians it is defined by.
-//! - The fast SeparableGaussian evaluation (cached sgn rows with the bits of
-//!   the evaluation, the two-exponential
-//!   fast path in vector lanes, the scalar recurrence with Taylor kernels)
-//!   stays within 1e-13 relative (plus a
-//!   1e-300 absolute floor for underflowing values) of the direct formula
-//!   y = exp((x - c)^2 * (-(1 / (2 s^2)))) over x in [-50, 50] and random grids.
-//! - Values lie in (0, 1] where nothing underflows, and |Y|_2 <= sqrt(n_basis).
-//! - JointGaussian is y_j = exp(-|x - c_j|^2 / (2 s_j^2)); AnyBasis dispatches.
-//! - The paper basis has the means -5..5 and s = 3 of PAPER_SCENARIO.md.
+//! - Values of a separable basis lie in (0, 1] where nothing underflows, and
+//!   |Y|_2 <= sqrt(n_basis); unevenly spaced means and mixed widths give
+//!   the direct formula (`tests/accel.rs` checks the evenly spaced row
+//!   against it).
+//! - JointGaussian is y_j = exp(-|x - c_j|^2 / (2 s_j^2)), summed in input
+//!   order, bit for bit; its tensor grid has the documented node order.
+//! - AnyBasis dispatches; evaluation is deterministic.
+//! - The paper's basis has the means -5..5 and s = 3, and its values match
+//!   the closed form exp(-(x - c)^2 / 18).
 
 use proptest::prelude::*;
+use rbf_net::accel::takes_row;
 use rbf_net::{AnyBasis, Basis, JointGaussian, SeparableGaussian};
 
 /// The direct formula of the spec (module docs of `rbf_net::basis`), with the
@@ -19,40 +20,10 @@ fn direct(x: f64, c: f64, s: f64) -> f64 {
     libm::exp(d * d * -(1.0 / (2.0 * s * s)))
 }
 
-/// `|fast - reference| <= 1e-13 * reference + 1e-300`.
+/// `|fast - reference| <= 1e-13 * reference + 1e-300` (the accelerated
+/// row's bound).
 fn close(fast: f64, reference: f64) -> bool {
     (fast - reference).abs() <= 1e-13 * reference.abs() + 1e-300
-}
-
-/// Reference Y of a separable basis from its means and widths.
-fn reference_y(b: &SeparableGaussian, x: &[f64]) -> Vec<f64> {
-    let mut y = Vec::new();
-    for ((m, w), &xi) in b.means().iter().zip(b.widths()).zip(x) {
-        for (&c, &s) in m.iter().zip(w) {
-            y.push(direct(xi, c, s));
-        }
-    }
-    y
-}
-
-fn check_against_reference(b: &SeparableGaussian, x: &[f64]) -> Result<(), TestCaseError> {
-    let mut y = vec![f64::NAN; b.n_basis()];
-    b.eval(x, &mut y);
-    let r = reference_y(b, x);
-    for (j, (&f, &e)) in y.iter().zip(&r).enumerate() {
-        prop_assert!(
-            close(f, e),
-            "Y[{j}] = {f:e}, direct {e:e}, rel err {:e}, x = {x:?}",
-            (f - e).abs() / e
-        );
-    }
-    // The crate's own direct evaluation is bitwise the spec formula.
-    let mut yd = vec![f64::NAN; b.n_basis()];
-    b.eval_direct(x, &mut yd);
-    for (&d, &e) in yd.iter().zip(&r) {
-        prop_assert_eq!(d.to_bits(), e.to_bits());
-    }
-    Ok(())
 }
 
 /// A random evenly spaced grid: (n_inputs, lo, hi, n_per_input, s).
@@ -70,113 +41,24 @@ fn grid_params() -> impl Strategy<Value = (usize, f64, f64, usize, f64)> {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(256))]
 
-    #[test]
-    fn fast_equals_direct_on_random_grids(
-        (ni, lo, hi, n, s) in grid_params(),
-        xs in proptest::collection::vec(-50.0f64..50.0, 3),
-    ) {
-        let b = SeparableGaussian::uniform_grid(ni, lo, hi, n, s).unwrap();
-        check_against_reference(&b, &xs[..ni])?;
-    }
 
-    #[test]
-    fn fast_equals_direct_inside_the_grid(
-        (ni, lo, hi, n, s) in grid_params(),
-        ts in proptest::collection::vec(-0.1f64..1.1, 3),
-    ) {
-        // Inputs where the recurrence is used (and a little beyond the ends).
-        let b = SeparableGaussian::uniform_grid(ni, lo, hi, n, s).unwrap();
-        let x: Vec<f64> = ts[..ni].iter().map(|t| lo + t * (hi - lo)).collect();
-        check_against_reference(&b, &x)?;
-    }
+
+
 
     /// Grids that take the vectorized fast path (exact dyadic means, the
     /// widest grid it accepts and beyond), with inputs across its whole
     /// range of `x` and past it on both sides.
-    #[test]
-    fn fast_path_equals_direct_over_its_range(
-        lo8 in -80i32..40,
-        h16 in 1i32..32,
-        n in 2usize..33,
-        wide in 1.0f64..10.0,
-        us in proptest::collection::vec(-1.3f64..1.3, 4),
-    ) {
-        let lo = f64::from(lo8) / 8.0;
-        let h = f64::from(h16) / 16.0;
-        let span = h * (n - 1) as f64;
-        // a span^2 <= 25 with a = 1/(2 s^2): s >= span / sqrt(50).
-        let s = span / 50f64.sqrt() * (1.0 + 1e-9) * wide;
-        let b = SeparableGaussian::uniform_grid(4, lo, lo + span, n, s).unwrap();
-        prop_assert!(b.is_fast(0), "lo {} h {} n {} s {}", lo, h, n, s);
-        // The fast path accepts |x - c_0| <= 4 sqrt(2) s; u = +-1 is its edge.
-        let x: Vec<f64> = us.iter().map(|u| lo + u * 4.0 * 2f64.sqrt() * s).collect();
-        check_against_reference(&b, &x)?;
-    }
 
-    #[test]
-    fn fast_equals_direct_for_narrow_gaussians(
-        lo in -10.0f64..5.0,
-        span in 1.0f64..10.0,
-        n in 2usize..17,
-        s in 0.03f64..0.3,
-        ts in proptest::collection::vec(-0.05f64..1.05, 2),
-    ) {
-        // Narrow Gaussians: a |x - c| reaches ~100, so even sub-ulp
-        // deviations of the means from an exact progression matter.
-        let b = SeparableGaussian::uniform_grid(2, lo, lo + span, n, s).unwrap();
-        let x: Vec<f64> = ts.iter().map(|t| lo + t * span).collect();
-        check_against_reference(&b, &x)?;
-    }
 
-    #[test]
-    fn paper_basis_fast_equals_direct(xs in proptest::collection::vec(-7.0f64..7.0, 8)) {
-        let b = SeparableGaussian::paper(8);
-        check_against_reference(&b, &xs)?;
-    }
+
+
+
 
     /// An input's row does not depend on the other inputs: the paper's
     /// bases give the same bits as a basis with one extra, different input
     /// (which changes what shares a vector with what, and puts a non-fast
     /// input into a group of fast ones).
-    #[test]
-    fn rows_do_not_depend_on_the_other_inputs(
-        xs in proptest::collection::vec(
-            prop_oneof![
-                -7.0f64..7.0,
-                Just(0.0),
-                Just(1.0),
-                Just(-1.0),
-                Just(-0.0),
-                Just(f64::NAN),
-                Just(f64::INFINITY),
-                Just(12.0),
-            ],
-            8,
-        ),
-        extra in -3.0f64..3.0,
-    ) {
-        let grid: Vec<f64> = (-5..=5).map(f64::from).collect();
-        for n_in in [8usize, 4, 3] {
-            let special = SeparableGaussian::paper(n_in);
-            let mut means = vec![grid.clone(); n_in];
-            let mut widths = vec![vec![3.0; 11]; n_in];
-            means.push(vec![-1.0, 0.0, 1.5]);
-            widths.push(vec![0.5; 3]);
-            let general = SeparableGaussian::new(means, widths).unwrap();
-            let mut x = xs[..n_in].to_vec();
-            let mut y_s = vec![0.0; 11 * n_in];
-            special.eval(&x, &mut y_s);
-            x.push(extra);
-            let mut y_g = vec![0.0; 11 * n_in + 3];
-            general.eval(&x, &mut y_g);
-            for (i, (a, b)) in y_s.iter().zip(&y_g).enumerate() {
-                prop_assert!(
-                    a.to_bits() == b.to_bits(),
-                    "n_in {}, Y[{}]: {} vs {} (x = {:?})", n_in, i, a, b, x
-                );
-            }
-        }
-    }
+
 
     #[test]
     fn values_in_unit_interval_and_norm_bounded(
@@ -249,8 +131,10 @@ fn paper_basis_shape_means_widths() {
         for i in 0..ni {
             assert_eq!(b.means()[i], expected, "means are -5, -4, ..., 5");
             assert_eq!(b.widths()[i], vec![3.0; 11]);
-            assert!(b.is_uniform(i));
-            assert!(b.is_fast(i), "the paper grid must take the fast path");
+            assert!(
+                takes_row(&b, i),
+                "the paper's grid takes the evenly spaced row"
+            );
         }
     }
 }
@@ -280,93 +164,6 @@ fn paper_basis_golden_values() {
 }
 
 #[test]
-fn sgn_values_hit_the_cache_with_the_bits_of_the_evaluation() {
-    // The rows of -1, 0 and 1 are cached at construction with the bits the
-    // evaluation would compute: the fast path's where it applies (the
-    // paper's grid), so within its accuracy of the direct formula (and
-    // `fused_nets.rs` checks bit for bit that a kernel computing these rows
-    // agrees with the copies); the direct formula's bits where it does not.
-    let b = SeparableGaussian::paper(2);
-    for x in [-1.0, 0.0, -0.0, 1.0] {
-        let mut y = vec![0.0; 22];
-        b.eval(&[x, x], &mut y);
-        for (j, &v) in y.iter().enumerate() {
-            let c = (j % 11) as f64 - 5.0;
-            assert!(close(v, direct(x, c, 3.0)), "x = {x}, j = {j}");
-        }
-    }
-    let bits = |x: f64| {
-        let mut y = vec![0.0; 22];
-        b.eval(&[x, x], &mut y);
-        y.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
-    };
-    assert_eq!(bits(-0.0), bits(0.0), "-0 is 0");
-    // Unevenly spaced means: no fast path, the direct formula bit for bit.
-    let means = vec![-4.0, -1.5, 0.25, 2.0, 5.0];
-    let b = SeparableGaussian::new(vec![means.clone()], vec![vec![2.0; 5]]).unwrap();
-    assert!(!b.is_fast(0));
-    for x in [-1.0, 0.0, 1.0] {
-        let mut y = vec![0.0; 5];
-        b.eval(&[x], &mut y);
-        for (&v, &c) in y.iter().zip(&means) {
-            assert_eq!(v.to_bits(), direct(x, c, 2.0).to_bits(), "x = {x}, c = {c}");
-        }
-    }
-}
-
-#[test]
-fn special_inputs() {
-    let b = SeparableGaussian::paper(1);
-    let mut y = vec![0.0; 11];
-    // Cell boundaries, ends and just outside.
-    for x in [
-        -5.5, -5.0, -4.5, 0.5, 4.5, 5.0, 5.5, 5.500001, -5.500001, 1e300, -1e300,
-    ] {
-        b.eval(&[x], &mut y);
-        for (j, &v) in y.iter().enumerate() {
-            let r = direct(x, j as f64 - 5.0, 3.0);
-            assert!(close(v, r), "x = {x}, j = {j}: {v} vs {r}");
-        }
-    }
-    // Infinities give zeros, NaN propagates (never a silent number).
-    b.eval(&[f64::INFINITY], &mut y);
-    assert!(y.iter().all(|&v| v == 0.0));
-    b.eval(&[f64::NAN], &mut y);
-    assert!(y.iter().all(|v| v.is_nan()));
-}
-
-#[test]
-fn narrow_and_wide_grids() {
-    // Narrow Gaussians (neighbours below e^-64: no recurrence), a very wide
-    // spacing-to-width ratio, long grids (k beyond the recurrence cap) and
-    // wide Gaussians (exp kernels instead of Taylor).
-    for (lo, hi, n, s) in [
-        (-1.0, 1.0, 3, 0.01),
-        (-10.0, 10.0, 101, 0.3),
-        (-10.0, 10.0, 200, 2.0),
-        (-1.0, 1.0, 5, 0.1),
-        (-100.0, 100.0, 9, 0.5),
-        (0.0, 1.0, 2, 100.0),
-    ] {
-        let b = SeparableGaussian::uniform_grid(1, lo, hi, n, s).unwrap();
-        let mut y = vec![0.0; n];
-        let mut k = 0;
-        while k <= 1000 {
-            let x = lo - 1.0 + (hi - lo + 2.0) * k as f64 / 1000.0;
-            b.eval(&[x], &mut y);
-            for (j, &v) in y.iter().enumerate() {
-                let r = direct(x, b.means()[0][j], s);
-                assert!(
-                    close(v, r),
-                    "grid {lo} {hi} {n} {s}, x = {x}: {v:e} vs {r:e}"
-                );
-            }
-            k += 1;
-        }
-    }
-}
-
-#[test]
 fn single_gaussian_and_mixed_widths() {
     let b = SeparableGaussian::uniform_grid(2, -1.0, 1.0, 1, 0.7).unwrap();
     assert_eq!(b.means()[0], vec![0.0]);
@@ -374,16 +171,14 @@ fn single_gaussian_and_mixed_widths() {
     b.eval(&[0.3, -2.0], &mut y);
     assert!(close(y[0], direct(0.3, 0.0, 0.7)));
     assert!(close(y[1], direct(-2.0, 0.0, 0.7)));
-    // Evenly spaced means but two widths: not uniform, still correct.
+    // Evenly spaced means but two widths: the direct formula, still correct.
     let b = SeparableGaussian::new(
         vec![vec![0.0, 1.0, 2.0], vec![0.0, 1.0, 2.0]],
         vec![vec![1.0, 1.0, 2.0], vec![1.0; 3]],
     )
     .unwrap();
-    assert!(!b.is_uniform(0));
-    assert!(!b.is_fast(0));
-    assert!(b.is_uniform(1));
-    assert!(b.is_fast(1));
+    assert!(!takes_row(&b, 0));
+    assert!(takes_row(&b, 1));
     let mut y = vec![0.0; 6];
     b.eval(&[0.4, 0.4], &mut y);
     for (j, &v) in y.iter().enumerate() {

@@ -28,9 +28,7 @@
 //! stiff sigma-modification.
 
 use faer::{MatMut, MatRef};
-use rbf_net::{
-    DeadZone, EModification, Gradient, LearningLaw, LearningRate, Projection, SigmaModification,
-};
+use rbf_net::{DeadZone, GradientLaw, LearningLaw, LearningRate, Projection};
 
 fn u(t: f64) -> f64 {
     (1.0 + t).powf(-0.5)
@@ -91,7 +89,11 @@ fn eta() -> LearningRate {
 
 #[test]
 fn gradient_law_follows_the_exact_drifting_solution() {
-    let (values, _, _) = integrate(&Gradient::new(eta()).unwrap(), &CHECKPOINTS, f64::INFINITY);
+    let (values, _, _) = integrate(
+        &GradientLaw::plain(eta()).unwrap(),
+        &CHECKPOINTS,
+        f64::INFINITY,
+    );
     for (&t, &v) in CHECKPOINTS.iter().zip(&values) {
         let exact = (1.0 + t).powf(0.25);
         assert!((v - exact).abs() <= 1e-9 * exact, "t = {t}: {v} vs {exact}");
@@ -103,7 +105,7 @@ fn gradient_law_follows_the_exact_drifting_solution() {
 #[test]
 fn emod_stays_bounded() {
     let (values, lo, hi) = integrate(
-        &EModification::new(eta(), 0.1).unwrap(),
+        &GradientLaw::e_modification(eta(), 0.1).unwrap(),
         &CHECKPOINTS,
         f64::INFINITY,
     );
@@ -116,7 +118,7 @@ fn sigma_mod_stays_bounded() {
     // The leakage makes the equation stiff (rate >= sigma): RK4 needs
     // h sigma well inside its stability limit, so h <= 0.5.
     let (_, lo, hi) = integrate(
-        &SigmaModification::new(eta(), 0.5).unwrap(),
+        &GradientLaw::sigma_modification(eta(), 0.5).unwrap(),
         &CHECKPOINTS,
         0.5,
     );
@@ -125,7 +127,7 @@ fn sigma_mod_stays_bounded() {
 
 #[test]
 fn projection_stays_in_its_ball() {
-    let law = Projection::new(Gradient::new(eta()).unwrap(), 3.0).unwrap();
+    let law = Projection::new(GradientLaw::plain(eta()).unwrap(), 3.0).unwrap();
     let (values, lo, hi) = integrate(&law, &CHECKPOINTS, f64::INFINITY);
     assert!(hi <= 3.0 && lo >= -3.0, "[{lo}, {hi}]");
     // The bound is active: the weight sits on the ball at the end.
@@ -134,7 +136,7 @@ fn projection_stays_in_its_ball() {
 
 #[test]
 fn dead_zone_stays_bounded() {
-    let law = DeadZone::new(Gradient::new(eta()).unwrap(), 0.2).unwrap();
+    let law = DeadZone::new(GradientLaw::plain(eta()).unwrap(), 0.2).unwrap();
     let (values, lo, hi) = integrate(&law, &CHECKPOINTS, f64::INFINITY);
     assert!(hi <= 2.0 + 1e-9 && lo >= 1.0, "[{lo}, {hi}]");
     // It did adapt (e(0) = 1/4 > d0) and then froze.

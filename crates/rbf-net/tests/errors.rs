@@ -3,8 +3,8 @@
 //! field and carries its value, and every variant is produced here.
 
 use rbf_net::{
-    DeadZone, EModification, Gradient, JointGaussian, LearningLaw, LearningRate, Projection,
-    RbfError, RbfNet, SeparableGaussian, SigmaModification,
+    DeadZone, GradientLaw, JointGaussian, LearningLaw, LearningRate, Projection, RbfError, RbfNet,
+    SeparableGaussian,
 };
 
 fn param(e: RbfError) -> (&'static str, f64) {
@@ -34,7 +34,7 @@ fn dims(e: RbfError) -> (&'static str, usize, usize) {
 
 #[test]
 fn invalid_parameters() {
-    let g = || Gradient::new(LearningRate::Scalar(1.0)).unwrap();
+    let g = || GradientLaw::plain(LearningRate::Scalar(1.0)).unwrap();
     // Widths: non-finite, non-positive, too small.
     for s in [0.0, -1.0, 1e-7, f64::NAN, f64::INFINITY] {
         let (f, v) = param(SeparableGaussian::new(vec![vec![0.0]], vec![vec![s]]).unwrap_err());
@@ -83,26 +83,29 @@ fn invalid_parameters() {
     // Learning rates.
     for v in [0.0, -0.1, f64::NAN, f64::INFINITY] {
         assert_eq!(
-            param(Gradient::new(LearningRate::Scalar(v)).unwrap_err()).0,
+            param(GradientLaw::plain(LearningRate::Scalar(v)).unwrap_err()).0,
             "eta"
         );
         assert_eq!(
-            param(EModification::new(LearningRate::Diagonal(vec![1.0, v]), 0.0).unwrap_err()).0,
+            param(
+                GradientLaw::e_modification(LearningRate::Diagonal(vec![1.0, v]), 0.0).unwrap_err()
+            )
+            .0,
             "eta"
         );
         assert_eq!(
-            param(SigmaModification::new(LearningRate::Scalar(v), 0.0).unwrap_err()).0,
+            param(GradientLaw::sigma_modification(LearningRate::Scalar(v), 0.0).unwrap_err()).0,
             "eta"
         );
     }
     // Gains.
     for v in [-1e-9, f64::NAN, f64::INFINITY] {
         assert_eq!(
-            param(EModification::new(LearningRate::Scalar(1.0), v).unwrap_err()).0,
+            param(GradientLaw::e_modification(LearningRate::Scalar(1.0), v).unwrap_err()).0,
             "delta"
         );
         assert_eq!(
-            param(SigmaModification::new(LearningRate::Scalar(1.0), v).unwrap_err()).0,
+            param(GradientLaw::sigma_modification(LearningRate::Scalar(1.0), v).unwrap_err()).0,
             "sigma"
         );
         assert_eq!(param(DeadZone::new(g(), v).unwrap_err()).0, "d0");
@@ -111,7 +114,7 @@ fn invalid_parameters() {
         assert_eq!(param(Projection::new(g(), v).unwrap_err()).0, "bound");
     }
     // Zero gains are valid (plain law / no dead zone).
-    assert!(EModification::new(LearningRate::Scalar(1.0), 0.0).is_ok());
+    assert!(GradientLaw::e_modification(LearningRate::Scalar(1.0), 0.0).is_ok());
     assert!(DeadZone::new(g(), 0.0).is_ok());
 }
 
@@ -150,7 +153,7 @@ fn invalid_sizes() {
         ("n_per_axis", 0)
     );
     assert_eq!(
-        size(Gradient::new(LearningRate::Diagonal(vec![])).unwrap_err()),
+        size(GradientLaw::plain(LearningRate::Diagonal(vec![])).unwrap_err()),
         ("eta", 0)
     );
     assert_eq!(
@@ -180,7 +183,7 @@ fn dimension_mismatches() {
     let eta = LearningRate::Diagonal(vec![0.1; 3]);
     assert_eq!(dims(eta.check_dims(4).unwrap_err()), ("eta", 4, 3));
     let law = DeadZone::new(
-        Projection::new(Gradient::new(eta).unwrap(), 1.0).unwrap(),
+        Projection::new(GradientLaw::plain(eta).unwrap(), 1.0).unwrap(),
         0.1,
     )
     .unwrap();
@@ -214,7 +217,7 @@ fn too_many_nodes() {
 
 #[test]
 fn messages_name_the_field_and_value() {
-    let e = EModification::new(LearningRate::Scalar(0.1), -2.5).unwrap_err();
+    let e = GradientLaw::e_modification(LearningRate::Scalar(0.1), -2.5).unwrap_err();
     let msg = e.to_string();
     assert!(msg.contains("delta") && msg.contains("-2.5"), "{msg}");
     let e = RbfNet::new(SeparableGaussian::paper(2), 0).unwrap_err();

@@ -1,12 +1,11 @@
 //! Law checked: `FusedNets::output_and_step` gives, bit for bit, the outputs
 //! and the stepped weights of `Basis::eval` followed by
-//! `LearningLaw::output_and_step`, network by network, and
+//! `rbf_net::output_and_step`, network by network, and
 //! `FusedNets::output_and_rate` the outputs and weight rates of
-//! `Basis::eval` followed by `LearningLaw::output_and_rate` (the paper's two
-//! networks and other shapes it accepts: 4 to 16 inputs, one or two outputs,
-//! the three leakage laws, other grids of eleven Gaussians), for inputs
-//! anywhere in the fast path's range and the cached values -1, 0, 1 and -0
-//! (whose rows the kernel computes and the general path copies).
+//! `Basis::eval` followed by `network_output` and `weight_rate` (the
+//! paper's two networks and other shapes it accepts: 4 to 16 inputs, one or
+//! two outputs, the three leakages, other grids of eleven Gaussians), for
+//! inputs anywhere in the row's range and the sign values -1, 0, 1 and -0.
 //! When it declines (an input out of range or not finite, wrong lengths, the
 //! vector kernels off) it returns `false` and touches nothing; and its
 //! constructor declines every configuration it does not cover. Both of its
@@ -17,9 +16,10 @@ use std::sync::{RwLock, RwLockReadGuard};
 
 use faer::{MatMut, MatRef};
 use proptest::prelude::*;
+use rbf_net::accel::{FusedNet, FusedNets, set_vector_kernels, takes_row};
 use rbf_net::{
-    AnyLaw, Basis, EModification, FusedNet, FusedNets, Gradient, JointGaussian, LearningLaw,
-    LearningRate, Projection, SeparableGaussian, SigmaModification,
+    AnyBasis, AnyLaw, Basis, GradientLaw, JointGaussian, LearningLaw, LearningRate, Projection,
+    SeparableGaussian, network_output, output_and_step,
 };
 
 fn bits(v: &[f64]) -> Vec<u64> {
@@ -57,12 +57,7 @@ fn plan(nets: &[Net]) -> Option<FusedNets> {
     let specs: Vec<FusedNet<'_>> = nets
         .iter()
         .zip(&offs)
-        .map(|(n, &at)| FusedNet {
-            basis: &n.basis,
-            law: n.law.scalar_leakage().expect("a leakage law"),
-            n_outputs: n.m,
-            weights_at: at,
-        })
+        .map(|(n, &at)| FusedNet::new(&n.basis, &n.law, n.m, at).expect("a gradient law"))
         .collect();
     FusedNets::new(&specs)
 }
@@ -81,7 +76,7 @@ fn each_net(nets: &[Net], x: &[f64], mut f: impl FnMut(&Net, &[f64], usize, usiz
     }
 }
 
-/// The general path: every network's `Basis::eval` then `output_and_step`.
+/// The general path: every network's `Basis::eval` then `rbf_net::output_and_step`.
 fn general(nets: &[Net], x: &[f64], e: &[f64], ts: f64, state: &mut [f64], out: &mut [f64]) {
     each_net(nets, x, |n, y, at, ei| {
         let (nb, m) = (y.len(), n.m);
@@ -89,12 +84,13 @@ fn general(nets: &[Net], x: &[f64], e: &[f64], ts: f64, state: &mut [f64], out: 
         let mut scratch = vec![0.0; nb * m];
         let scratch = MatMut::from_column_major_slice_mut(&mut scratch, nb, m);
         let (e, out) = (&e[ei..ei + m], &mut out[ei..ei + m]);
-        n.law.output_and_step(y, e, ts, w, out, scratch);
+        output_and_step(&n.law, y, e, ts, w, out, scratch);
     });
 }
 
-/// The general path of the rates: every network's `Basis::eval` then
-/// `output_and_rate` (rates at the weights' offsets in `rate`).
+/// The general path of the rates: every network's `Basis::eval`, then
+/// `network_output` and `weight_rate` (rates at the weights' offsets in
+/// `rate`).
 fn general_rate(
     nets: &[Net],
     x: &[f64],
@@ -108,16 +104,17 @@ fn general_rate(
         let w = MatRef::from_column_major_slice(&state[at..at + nb * m], nb, m);
         let r = MatMut::from_column_major_slice_mut(&mut rate[at..at + nb * m], nb, m);
         let (e, out) = (&e[ei..ei + m], &mut out[ei..ei + m]);
-        n.law.output_and_rate(y, e, w, out, r);
+        network_output(w, y, out);
+        n.law.weight_rate(y, e, w, r);
     });
 }
 
 fn law(kind: u8, eta: f64, leak: f64) -> AnyLaw {
     let rate = LearningRate::Scalar(eta);
     match kind % 3 {
-        0 => EModification::new(rate, leak).unwrap().into(),
-        1 => SigmaModification::new(rate, leak).unwrap().into(),
-        _ => Gradient::new(rate).unwrap().into(),
+        0 => GradientLaw::e_modification(rate, leak).unwrap().into(),
+        1 => GradientLaw::sigma_modification(rate, leak).unwrap().into(),
+        _ => GradientLaw::plain(rate).unwrap().into(),
     }
 }
 
@@ -147,7 +144,8 @@ fn input() -> impl Strategy<Value = f64> {
 }
 
 /// Run both paths from the same state and compare every bit, for the step
-/// and for the rates; returns whether the fused path ran.
+/// and for the rates; returns whether the fused path ran (in both
+/// compilations and both modes alike).
 fn compare(nets: &[Net], x: &[f64], e: &[f64], ts: f64, seed: f64) -> bool {
     let plan = plan(nets).expect("the plan covers these networks");
     let len: usize = nets.iter().map(|n| n.n_weights() + 1).sum();
@@ -205,18 +203,6 @@ fn compare(nets: &[Net], x: &[f64], e: &[f64], ts: f64, seed: f64) -> bool {
     runs[0]
 }
 
-/// Whether this CPU runs the vector kernels (the fused path needs them).
-fn vector_cpu() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
-}
-
 /// The vector kernels' switch is process-wide. The test that flips it holds
 /// this lock for writing; the tests that expect the fused path to run (and
 /// both compilations to agree on running) hold it for reading, so the
@@ -232,6 +218,7 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(300))]
 
     #[test]
+    #[cfg_attr(not(vector_cpu), ignore = "this CPU has no AVX2 + FMA: the fused pass declines, nothing to compare")]
     fn paper_networks_give_the_general_paths_bits(
         x in prop::collection::vec(input(), 12),
         e in prop::collection::vec(-2.0..2.0f64, 3),
@@ -240,13 +227,12 @@ proptest! {
         kind in 0u8..3,
     ) {
         let _switch = switch_held();
-        let ran = compare(&paper_nets(kind), &x, &e, ts, seed);
-        // Every input above is inside the fast range: the fused path runs
-        // wherever the vector kernels do.
-        prop_assert!(ran || !vector_cpu() || !rbf_net::vector_kernels());
+        // Every input above is inside the row's range: the fused path runs.
+        prop_assert!(compare(&paper_nets(kind), &x, &e, ts, seed));
     }
 
     #[test]
+    #[cfg_attr(not(vector_cpu), ignore = "this CPU has no AVX2 + FMA: the fused pass declines, nothing to compare")]
     fn other_shapes_and_grids_give_the_general_paths_bits(
         groups in prop::collection::vec((1usize..=4, 1usize..=2), 1..=2),
         lo in -3.0..1.0f64,
@@ -268,13 +254,12 @@ proptest! {
                 m,
             })
             .collect();
-        prop_assume!(nets.iter().all(|n| (0..n.basis.n_inputs()).all(|i| n.basis.is_fast(i))));
+        prop_assume!(nets.iter().all(|n| (0..n.basis.n_inputs()).all(|i| takes_row(&n.basis, i))));
         let n_x: usize = nets.iter().map(|n| n.basis.n_inputs()).sum();
         let n_e: usize = nets.iter().map(|n| n.m).sum();
         let x: Vec<f64> = xs[..n_x].iter().map(|u| lo + span * (0.5 + u / 3.0)).collect();
         let _switch = switch_held();
-        let ran = compare(&nets, &x, &e[..n_e], 1e-3, seed);
-        prop_assert!(ran || !vector_cpu() || !rbf_net::vector_kernels());
+        prop_assert!(compare(&nets, &x, &e[..n_e], 1e-3, seed));
     }
 
     #[test]
@@ -294,7 +279,7 @@ proptest! {
 #[test]
 fn wrong_lengths_decline_and_touch_nothing() {
     let nets = paper_nets(0);
-    let p = plan(&nets).unwrap();
+    let mut p = plan(&nets).unwrap();
     assert_eq!((p.n_inputs(), p.n_outputs()), (12, 3));
     let mut state = vec![0.5; 222];
     let mut out = vec![7.0; 3];
@@ -316,15 +301,10 @@ fn wrong_lengths_decline_and_touch_nothing() {
 
 #[test]
 fn the_constructor_declines_what_it_does_not_cover() {
-    let emod = EModification::new(LearningRate::Scalar(0.1), 0.01).unwrap();
+    let emod = GradientLaw::e_modification(LearningRate::Scalar(0.1), 0.01).unwrap();
     fn net(basis: &SeparableGaussian, m: usize, at: usize) -> FusedNet<'_> {
-        let emod = EModification::new(LearningRate::Scalar(0.1), 0.01).unwrap();
-        FusedNet {
-            basis,
-            law: emod.scalar_leakage().unwrap(),
-            n_outputs: m,
-            weights_at: at,
-        }
+        let emod = GradientLaw::e_modification(LearningRate::Scalar(0.1), 0.01).unwrap();
+        FusedNet::new(basis, &emod, m, at).expect("a separable basis and a gradient law")
     }
     let paper8 = SeparableGaussian::paper(8);
     let paper4 = SeparableGaussian::paper(4);
@@ -339,23 +319,31 @@ fn the_constructor_declines_what_it_does_not_cover() {
     let p16 = SeparableGaussian::paper(16);
     let p4b = SeparableGaussian::paper(4);
     assert!(FusedNets::new(&[net(&p16, 1, 0), net(&p16, 1, 176), net(&p4b, 1, 352)]).is_none());
-    // Other numbers of Gaussians per input; inputs off the fast path.
+    // Other numbers of Gaussians per input; inputs off the row.
     let ten = SeparableGaussian::uniform_grid(4, -5.0, 5.0, 10, 3.0).unwrap();
     assert!(FusedNets::new(&[net(&ten, 1, 0)]).is_none());
     let narrow = SeparableGaussian::uniform_grid(4, -5.0, 5.0, 11, 0.5).unwrap();
-    assert!(!narrow.is_fast(0));
+    assert!(!takes_row(&narrow, 0));
     assert!(FusedNets::new(&[net(&narrow, 1, 0)]).is_none());
-    // Laws outside the leakage family with a scalar rate have no form.
-    let diag = EModification::new(LearningRate::Diagonal(vec![0.1; 44]), 0.01).unwrap();
-    assert!(diag.scalar_leakage().is_none());
+    // A diagonal learning rate, a law around the gradient law and a joint
+    // basis are not taken.
+    let diag = GradientLaw::e_modification(LearningRate::Diagonal(vec![0.1; 44]), 0.01).unwrap();
+    assert!(FusedNet::new(&paper4, &diag, 1, 0).is_none());
     let proj: AnyLaw = Projection::new(AnyLaw::from(emod.clone()), 10.0)
         .unwrap()
         .into();
-    assert!(proj.scalar_leakage().is_none());
-    // A joint basis is not separable.
+    assert!(FusedNet::new(&paper4, &proj, 1, 0).is_none());
     let joint = JointGaussian::new(vec![vec![0.0; 4]], vec![1.0]).unwrap();
-    assert!(joint.as_separable().is_none());
-    assert!(paper8.as_separable().is_some());
+    assert!(FusedNet::new(&joint, &emod, 1, 0).is_none());
+    assert!(
+        FusedNet::new(
+            &AnyBasis::from(paper4.clone()),
+            &AnyLaw::from(emod.clone()),
+            1,
+            0
+        )
+        .is_some()
+    );
 }
 
 #[test]
@@ -364,13 +352,13 @@ fn with_the_vector_kernels_off_it_declines() {
     let nets = paper_nets(0);
     let x: Vec<f64> = (0..12).map(|i| 0.1 * i as f64 - 0.55).collect();
     let switch = SWITCH.write().unwrap_or_else(|e| e.into_inner());
-    rbf_net::set_vector_kernels(false);
+    set_vector_kernels(false);
     let ran = compare(&nets, &x, &[0.1, -0.2, 0.3], 1e-4, 0.5);
-    rbf_net::set_vector_kernels(true);
+    set_vector_kernels(true);
     drop(switch);
     assert!(!ran);
     assert_eq!(
         compare(&nets, &x, &[0.1, -0.2, 0.3], 1e-4, 0.5),
-        vector_cpu()
+        cfg!(vector_cpu)
     );
 }

@@ -14,8 +14,8 @@
 use faer::{Mat, MatMut, MatRef};
 use proptest::prelude::*;
 use rbf_net::{
-    AnyLaw, DeadZone, EModification, Gradient, LearningLaw, LearningRate, Projection,
-    SigmaModification, frobenius_norm,
+    AnyLaw, DeadZone, GradientLaw, Leakage, LearningLaw, LearningRate, Projection, frobenius_norm,
+    output_and_step,
 };
 
 /// Independent formula: `eta_i (y_i e_j - c Theta_ij)` written as
@@ -77,13 +77,14 @@ fn fro(theta: &[f64], n: usize) -> f64 {
 }
 
 /// Euler step exactly as the simulator does it (`output_and_step`: the
-/// leakage laws' factored form, `t + ts * rate` and `project` otherwise).
+/// gradient law's factored form, `t + ts * rate` and `project` otherwise).
 fn euler(law: &impl LearningLaw, ts: f64, y: &[f64], e: &[f64], theta: &mut [f64]) {
     let n = y.len();
     let m = e.len();
     let mut out = vec![0.0; m];
     let mut scratch = vec![0.0; n * m];
-    law.output_and_step(
+    output_and_step(
+        law,
         y,
         e,
         ts,
@@ -120,9 +121,9 @@ proptest! {
         let en = norm2(&e);
         for eta in [LearningRate::Scalar(d[0]), LearningRate::Diagonal(d.clone())] {
             let etav: Vec<f64> = (0..n).map(|i| eta.get(i)).collect();
-            let g = Gradient::new(eta.clone()).unwrap();
-            let em = EModification::new(eta.clone(), delta).unwrap();
-            let sm = SigmaModification::new(eta.clone(), sigma).unwrap();
+            let g = GradientLaw::plain(eta.clone()).unwrap();
+            let em = GradientLaw::e_modification(eta.clone(), delta).unwrap();
+            let sm = GradientLaw::sigma_modification(eta.clone(), sigma).unwrap();
             prop_assert!(close(&rate(&g, &y, &e, &theta), &formula(&etav, &y, &e, 0.0, &theta), 1e-15));
             prop_assert!(close(&rate(&em, &y, &e, &theta), &formula(&etav, &y, &e, delta * en, &theta), 1e-13));
             prop_assert!(close(&rate(&sm, &y, &e, &theta), &formula(&etav, &y, &e, sigma, &theta), 1e-13));
@@ -138,9 +139,9 @@ proptest! {
     #[test]
     fn emod_with_zero_delta_is_gradient((y, e, theta, d) in case()) {
         for eta in [LearningRate::Scalar(d[0]), LearningRate::Diagonal(d.clone())] {
-            let g = rate(&Gradient::new(eta.clone()).unwrap(), &y, &e, &theta);
-            let em = rate(&EModification::new(eta.clone(), 0.0).unwrap(), &y, &e, &theta);
-            let sm = rate(&SigmaModification::new(eta, 0.0).unwrap(), &y, &e, &theta);
+            let g = rate(&GradientLaw::plain(eta.clone()).unwrap(), &y, &e, &theta);
+            let em = rate(&GradientLaw::e_modification(eta.clone(), 0.0).unwrap(), &y, &e, &theta);
+            let sm = rate(&GradientLaw::sigma_modification(eta, 0.0).unwrap(), &y, &e, &theta);
             // `==` on f64: equal values (+0 and -0 compare equal).
             prop_assert_eq!(&g, &em);
             prop_assert_eq!(&g, &sm);
@@ -168,7 +169,7 @@ proptest! {
         y_max in 0.1f64..3.0,
     ) {
         let ts = 1e-2;
-        let law = EModification::new(LearningRate::Scalar(eta), delta).unwrap();
+        let law = GradientLaw::e_modification(LearningRate::Scalar(eta), delta).unwrap();
         // |e| up to the largest value allowed by Ts eta delta |e| <= 1.
         let e_cap = 1.0 / (ts * eta * delta);
         let mut theta = theta0[..n * m].to_vec();
@@ -215,7 +216,7 @@ proptest! {
         let ts = 1e-2;
         // Largest eta allowed by Ts eta sigma <= 1.
         let eta = 1.0 / (ts * sigma);
-        let law = SigmaModification::new(LearningRate::Scalar(eta), sigma).unwrap();
+        let law = GradientLaw::sigma_modification(LearningRate::Scalar(eta), sigma).unwrap();
         let mut theta = theta0[..n * m].to_vec();
         let bound = fro(&theta, n).max(y_max * e_max / sigma);
         for (yr, er) in &steps {
@@ -245,7 +246,7 @@ proptest! {
         eta in 0.1f64..100.0,
     ) {
         let ts = 1e-2;
-        let inner = Gradient::new(LearningRate::Scalar(eta)).unwrap();
+        let inner = GradientLaw::plain(LearningRate::Scalar(eta)).unwrap();
         let law = Projection::new(inner.clone(), bound).unwrap();
         let mut theta = theta0[..n * m].to_vec();
         law.project(MatMut::from_column_major_slice_mut(&mut theta, n, m));
@@ -272,7 +273,7 @@ proptest! {
         (y, e, theta, d) in case(),
         d0 in 0.0f64..4.0,
     ) {
-        let inner = EModification::new(LearningRate::Diagonal(d), 0.3).unwrap();
+        let inner = GradientLaw::e_modification(LearningRate::Diagonal(d), 0.3).unwrap();
         let law = DeadZone::new(inner.clone(), d0).unwrap();
         let mut stepped = theta.clone();
         euler(&law, 1e-3, &y, &e, &mut stepped);
@@ -289,7 +290,7 @@ proptest! {
 #[test]
 fn dead_zone_keeps_negative_zero_weights() {
     // -0.0 + Ts * rate must stay -0.0 bitwise inside the dead zone.
-    let law = DeadZone::new(Gradient::new(LearningRate::Scalar(1.0)).unwrap(), 1.0).unwrap();
+    let law = DeadZone::new(GradientLaw::plain(LearningRate::Scalar(1.0)).unwrap(), 1.0).unwrap();
     let mut theta: Vec<f64> = vec![-0.0, 0.0, 1.5];
     let before: Vec<u64> = theta.iter().map(|v: &f64| v.to_bits()).collect();
     euler(&law, 1e-4, &[1.0, 1.0, 1.0], &[0.5], &mut theta);
@@ -306,8 +307,8 @@ fn plain_gradient_breaks_the_emod_bound() {
     let e = vec![0.6, 0.8]; // |e| = 1
     let (eta, delta, ts) = (1.0, 0.5, 1e-2);
     let bound = 1.0 / delta; // Theta_0 = 0, Y_max = 1
-    let grad = Gradient::new(LearningRate::Scalar(eta)).unwrap();
-    let emod = EModification::new(LearningRate::Scalar(eta), delta).unwrap();
+    let grad = GradientLaw::plain(LearningRate::Scalar(eta)).unwrap();
+    let emod = GradientLaw::e_modification(LearningRate::Scalar(eta), delta).unwrap();
     let mut tg = vec![0.0; n * m];
     let mut te = vec![0.0; n * m];
     for _ in 0..3000 {
@@ -327,7 +328,7 @@ fn plain_gradient_breaks_the_emod_bound() {
 fn projection_rate_removes_only_the_outward_part() {
     // Independent derivation: on the sphere |Theta| = b with inner rate r,
     // the projected rate is r - (<Theta, r>/|Theta|^2) Theta if <Theta, r> > 0.
-    let law = Projection::new(Gradient::new(LearningRate::Scalar(1.0)).unwrap(), 1.0).unwrap();
+    let law = Projection::new(GradientLaw::plain(LearningRate::Scalar(1.0)).unwrap(), 1.0).unwrap();
     let theta = [0.6, 0.8]; // |Theta| = 1
     let y = [1.0, 0.0];
     // r = Y e^T = [2, 0]; <Theta, r> = 1.2 > 0; projected r = [2, 0] - 1.2 [0.6, 0.8].
@@ -344,7 +345,8 @@ fn projection_rate_removes_only_the_outward_part() {
 
 #[test]
 fn projection_maps_radially_and_composes() {
-    let inner = Projection::new(Gradient::new(LearningRate::Scalar(1.0)).unwrap(), 2.0).unwrap();
+    let inner =
+        Projection::new(GradientLaw::plain(LearningRate::Scalar(1.0)).unwrap(), 2.0).unwrap();
     let law = Projection::new(inner, 1.0).unwrap();
     let mut theta = Mat::from_fn(3, 2, |i, j| (i + 2 * j) as f64 + 1.0);
     let dir: Vec<f64> = (0..6).map(|k| theta[(k % 3, k / 3)]).collect();
@@ -363,12 +365,16 @@ fn projection_maps_radially_and_composes() {
 #[test]
 fn accessors_and_dims() {
     let eta = LearningRate::Diagonal(vec![0.1, 0.2, 0.3]);
-    let g = Gradient::new(eta.clone()).unwrap();
+    let g = GradientLaw::plain(eta.clone()).unwrap();
     assert_eq!(g.eta(), &eta);
-    let e = EModification::new(LearningRate::Scalar(0.109), 0.01).unwrap();
-    assert_eq!((e.eta(), e.delta()), (&LearningRate::Scalar(0.109), 0.01));
-    let s = SigmaModification::new(LearningRate::Scalar(2.0), 0.5).unwrap();
-    assert_eq!((s.eta(), s.sigma()), (&LearningRate::Scalar(2.0), 0.5));
+    let e = GradientLaw::e_modification(LearningRate::Scalar(0.109), 0.01).unwrap();
+    assert_eq!(e.eta(), &LearningRate::Scalar(0.109));
+    assert_eq!(e.leakage(), Leakage::EMod { delta: 0.01 });
+    assert_eq!(e.leakage().coefficient(&[3.0, 4.0]), Some(0.05));
+    let s = GradientLaw::sigma_modification(LearningRate::Scalar(2.0), 0.5).unwrap();
+    assert_eq!(s.leakage(), Leakage::Sigma { sigma: 0.5 });
+    assert_eq!(s.leakage().coefficient(&[3.0, 4.0]), Some(0.5));
+    assert_eq!(g.leakage().coefficient(&[3.0, 4.0]), None);
     let dz = DeadZone::new(AnyLaw::from(s.clone()), 0.25).unwrap();
     assert_eq!(dz.d0(), 0.25);
     assert_eq!(dz.inner(), &AnyLaw::from(s));
@@ -389,7 +395,7 @@ fn accessors_and_dims() {
 
 #[test]
 fn any_law_projection_and_dead_zone_dispatch() {
-    let base = Gradient::new(LearningRate::Scalar(3.0)).unwrap();
+    let base = GradientLaw::plain(LearningRate::Scalar(3.0)).unwrap();
     let proj = Projection::new(AnyLaw::from(base.clone()), 0.5).unwrap();
     let any = AnyLaw::from(DeadZone::new(AnyLaw::from(proj.clone()), 0.1).unwrap());
     let y = [0.3, 0.7];

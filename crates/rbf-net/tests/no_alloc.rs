@@ -1,18 +1,20 @@
-//! Law checked: the hot paths never allocate: basis evaluation (every path of
-//! `SeparableGaussian::eval`: cached rows, lane recurrence, scalar recurrence,
-//! direct formula; `JointGaussian`, `AnyBasis`), `network_output`,
-//! `frobenius_norm`, every learning law's `weight_rate` and `project`
-//! (including `AnyLaw` nesting), `RbfNet::{output, forward}` and
-//! `FusedNets::{output_and_step, output_and_rate}`. A counting
-//! global allocator counts, per thread (so tests running in parallel do not
-//! see each other), the allocations made while enabled; a deliberate
-//! allocation shows that the counter can fail the test.
+//! Law checked: the hot paths never allocate: basis evaluation (every path
+//! of `SeparableGaussian::eval`: the evenly spaced row, the direct formula
+//! for other grids and for inputs outside the row's range; `JointGaussian`,
+//! `AnyBasis`), `network_output`, `frobenius_norm`, every learning law's
+//! `weight_rate`, `project` and sampled update `output_and_step` (including
+//! `AnyLaw` nesting), `RbfNet::{output, forward}` and
+//! `FusedNets::{output_and_step, output_and_rate}`, which also run (on a CPU
+//! with AVX2 + FMA) or decline as expected. A counting global allocator
+//! counts, per thread (so tests running in parallel do not see each
+//! other), the allocations made while enabled; a deliberate allocation
+//! shows that the counter can fail the test.
 
 use faer::{MatMut, MatRef};
+use rbf_net::accel::{FusedNet, FusedNets};
 use rbf_net::{
-    AnyBasis, AnyLaw, Basis, DeadZone, EModification, Gradient, JointGaussian, LearningLaw,
-    LearningRate, Projection, RbfNet, SeparableGaussian, SigmaModification, frobenius_norm,
-    network_output,
+    AnyBasis, AnyLaw, Basis, DeadZone, GradientLaw, JointGaussian, LearningLaw, LearningRate,
+    Projection, RbfNet, SeparableGaussian, frobenius_norm, network_output, output_and_step,
 };
 
 use alloc_count::count_allocs;
@@ -33,8 +35,10 @@ fn the_counter_can_fail() {
 fn basis_evaluation_does_not_allocate() {
     let nn1 = SeparableGaussian::paper(8);
     let nn2 = AnyBasis::from(SeparableGaussian::paper(4));
-    let libm = SeparableGaussian::uniform_grid(3, -5.0, 5.0, 11, 0.5).unwrap(); // exp kernels
-    let long = SeparableGaussian::uniform_grid(2, -10.0, 10.0, 40, 1.0).unwrap(); // scalar path
+    let narrow = SeparableGaussian::uniform_grid(3, -5.0, 5.0, 11, 0.5).unwrap(); // direct
+    let long = SeparableGaussian::uniform_grid(2, -10.0, 10.0, 40, 1.0).unwrap(); // direct
+    assert!(rbf_net::accel::takes_row(&nn1, 0));
+    assert!(!rbf_net::accel::takes_row(&narrow, 0) && !rbf_net::accel::takes_row(&long, 0));
     let uneven = SeparableGaussian::new(vec![vec![0.0, 0.3, 2.0]], vec![vec![1.0; 3]]).unwrap();
     let joint = AnyBasis::from(JointGaussian::grid(3, -1.0, 1.0, 5, 0.7).unwrap());
     let mut y88 = vec![0.0; 88];
@@ -53,7 +57,7 @@ fn basis_evaluation_does_not_allocate() {
             nn1.eval(x, &mut y88);
             nn1.eval_direct(x, &mut y88);
             nn2.eval(&x[..4], &mut y44);
-            libm.eval(&x[..3], &mut y33);
+            narrow.eval(&x[..3], &mut y33);
             long.eval(&x[..2], &mut y80);
             uneven.eval(&x[..1], &mut y3);
             joint.eval(&x[..3], &mut yj);
@@ -70,23 +74,31 @@ fn output_rates_and_projection_do_not_allocate() {
     let eta = LearningRate::Scalar(0.109);
     let diag = LearningRate::Diagonal(vec![0.1; 88]);
     let laws: Vec<AnyLaw> = vec![
-        Gradient::new(eta.clone()).unwrap().into(),
-        EModification::new(diag.clone(), 0.01).unwrap().into(),
-        SigmaModification::new(eta.clone(), 0.1).unwrap().into(),
-        Projection::new(AnyLaw::from(Gradient::new(eta.clone()).unwrap()), 1e-3)
+        GradientLaw::plain(eta.clone()).unwrap().into(),
+        GradientLaw::e_modification(diag.clone(), 0.01)
+            .unwrap()
+            .into(),
+        GradientLaw::sigma_modification(eta.clone(), 0.1)
+            .unwrap()
+            .into(),
+        Projection::new(AnyLaw::from(GradientLaw::plain(eta.clone()).unwrap()), 1e-3)
             .unwrap()
             .into(),
         DeadZone::new(
             AnyLaw::from(
-                Projection::new(AnyLaw::from(EModification::new(eta, 0.01).unwrap()), 1e-3)
-                    .unwrap(),
+                Projection::new(
+                    AnyLaw::from(GradientLaw::e_modification(eta, 0.01).unwrap()),
+                    1e-3,
+                )
+                .unwrap(),
             ),
             1e-3,
         )
         .unwrap()
         .into(),
     ];
-    let static_law = Projection::new(EModification::new(diag, 0.01).unwrap(), 0.5).unwrap();
+    let static_law =
+        Projection::new(GradientLaw::e_modification(diag, 0.01).unwrap(), 0.5).unwrap();
     let mut theta: Vec<f64> = (0..176).map(|i| (i as f64 * 0.37).sin()).collect();
     let mut rate = vec![0.0; 176];
     let mut theta_rm = theta.clone();
@@ -118,6 +130,15 @@ fn output_rates_and_projection_do_not_allocate() {
                 }
                 law.project(MatMut::from_column_major_slice_mut(&mut theta, 88, 2));
                 law.project(MatMut::from_row_major_slice_mut(&mut theta_rm, 88, 2));
+                output_and_step(
+                    law,
+                    &y,
+                    &e_f,
+                    1e-4,
+                    MatMut::from_column_major_slice_mut(&mut theta, 88, 2),
+                    &mut out,
+                    MatMut::from_column_major_slice_mut(&mut rate, 88, 2),
+                );
             }
             static_law.weight_rate(
                 &y,
@@ -140,21 +161,10 @@ fn output_rates_and_projection_do_not_allocate() {
 #[test]
 fn the_fused_pass_does_not_allocate() {
     let (b1, b2) = (SeparableGaussian::paper(8), SeparableGaussian::paper(4));
-    let law = EModification::new(LearningRate::Scalar(0.109), 0.01).unwrap();
-    let form = law.scalar_leakage().unwrap();
-    let plan = rbf_net::FusedNets::new(&[
-        rbf_net::FusedNet {
-            basis: &b1,
-            law: form,
-            n_outputs: 2,
-            weights_at: 0,
-        },
-        rbf_net::FusedNet {
-            basis: &b2,
-            law: form,
-            n_outputs: 1,
-            weights_at: 177,
-        },
+    let law = GradientLaw::e_modification(LearningRate::Scalar(0.109), 0.01).unwrap();
+    let mut plan = FusedNets::new(&[
+        FusedNet::new(&b1, &law, 2, 0).unwrap(),
+        FusedNet::new(&b2, &law, 1, 177).unwrap(),
     ])
     .unwrap();
     let mut state = vec![0.01; 222];
@@ -162,18 +172,22 @@ fn the_fused_pass_does_not_allocate() {
     let x = [
         0.28, 0.78, -0.03, 0.06, 0.1, -0.35, 1.0, -1.0, 0.2, 0.0, 0.5, 1.0,
     ];
-    let mut ran = false;
+    let e = [0.1, -0.2, 0.3];
+    let mut ran = [false; 5];
     let n = count_allocs(|| {
-        for _ in 0..3 {
-            ran |= plan.output_and_step(&x, &[0.1, -0.2, 0.3], 1e-4, &mut state, &mut out);
+        for r in &mut ran[..3] {
+            *r = plan.output_and_step(&x, &e, 1e-4, &mut state, &mut out);
         }
         // Declining (an input out of range) does not allocate either.
         let mut far = x;
         far[3] = 1e3;
-        ran |= plan.output_and_step(&far, &[0.1, -0.2, 0.3], 1e-4, &mut state, &mut out);
+        ran[3] = plan.output_and_step(&far, &e, 1e-4, &mut state, &mut out);
         let mut rate = [0.0; 222];
-        ran |= plan.output_and_rate(&x, &[0.1, -0.2, 0.3], &state, &mut out, &mut rate);
+        ran[4] = plan.output_and_rate(&x, &e, &state, &mut out, &mut rate);
     });
     assert_eq!(n, 0);
-    let _ = ran;
+    // The fused pass ran where the CPU has AVX2 + FMA, and declined the
+    // input out of range.
+    let v = cfg!(vector_cpu);
+    assert_eq!(ran, [v, v, v, false, v]);
 }

@@ -10,7 +10,7 @@
 use std::hint::black_box;
 
 use adaptive_ctrl::paper::{PaperVariant, controller, controller_static};
-use adaptive_ctrl::{Controller, Measurement, Reference};
+use adaptive_ctrl::{Controller, Measurement, Reference, Sample};
 use criterion::{Criterion, criterion_group, criterion_main};
 use robot_model::{CylindricalParams, CylindricalRobot};
 use sim::integrate::{Integrator, Rk4};
@@ -134,14 +134,16 @@ fn controller_and_plant(c: &mut Criterion) {
             let r = &table[k];
             let (q, qd) = x.split_at(3);
             ctrl.evaluate_and_step(
-                k as f64 * cfg.ts,
-                Measurement { q, qd },
-                Reference {
-                    q: &r[..3],
-                    qd: &r[3..6],
-                    qdd: &r[6..],
+                &Sample {
+                    t: k as f64 * cfg.ts,
+                    ts: cfg.ts,
+                    meas: Measurement { q, qd },
+                    reference: Reference {
+                        q: &r[..3],
+                        qd: &r[3..6],
+                        qdd: &r[6..],
+                    },
                 },
-                cfg.ts,
                 &mut state,
                 &mut ode.u,
                 &mut rate,
@@ -194,17 +196,19 @@ fn parts(c: &mut Criterion) {
     c.bench_function("part/paper_controller_evaluate_and_step", |b| {
         b.iter(|| {
             ctrl.evaluate_and_step(
-                1.0,
-                Measurement {
-                    q: black_box(&qm),
-                    qd: &qdm,
+                &Sample {
+                    t: 1.0,
+                    ts: 1e-4,
+                    meas: Measurement {
+                        q: black_box(&qm),
+                        qd: &qdm,
+                    },
+                    reference: Reference {
+                        q: &q,
+                        qd: &qd,
+                        qdd: &qdd,
+                    },
                 },
-                Reference {
-                    q: &q,
-                    qd: &qd,
-                    qdd: &qdd,
-                },
-                1e-4,
                 &mut stepped,
                 &mut u,
                 &mut rate,

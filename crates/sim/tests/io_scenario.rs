@@ -239,6 +239,15 @@ fn invalid_values_name_the_field() {
         ("robot.g=nan", "robot.g"),
         ("robot.m_b=inf", "robot.m_b"),
         ("controller.nn1.k[0]=-1", "controller.nn1.k[0]"),
+        // A leakage parameter of another kind of law.
+        (
+            "controller.nn1.network.law.kind=\"gradient\"",
+            "controller.nn1.network.law.delta",
+        ),
+        (
+            "controller.nn2.network.law.kind=\"sigma-mod\"",
+            "controller.nn2.network.law.delta",
+        ),
         ("controller.nn2.lambda[0]=0", "controller.nn2.lambda[0]"),
         (
             "controller.nn1.sliding.eta_eps=0",
@@ -311,7 +320,7 @@ fn every_error_variant() {
         "[robot]\nkind = \"cylindrical\"\nmass = 1\n",
         "[robot]\nkind = \"scara\"\n",
         "[trajectory]\nkind = \"paper\"\nperiod = 3\n",
-        "[controller.nn1]\njoints = [0, 1]\nnetwork = { law = { kind = \"gradient\", delta = 0.1 } }\n",
+        "[controller.nn1]\njoints = [0, 1]\nnetwork = { law = { kind = \"gradient\", rate = 0.1 } }\n",
         "[controller.nn1]\njoints = [0, 1]\ngain = 3\n",
         "[controller]\nvariant = \"mpc\"\n",
         "[[plant.disturbance]]\nkind = \"constant\"\nvalue = 1\nt_on = 3\n",

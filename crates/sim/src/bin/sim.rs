@@ -123,7 +123,7 @@ fn load(name: &str, edits: &Edits) -> Result<Scenario, Failure> {
 fn run(args: &RunArgs) -> Result<(), Failure> {
     let scenario = load(&args.scenario, &args.edits)?;
     if args.portable {
-        rbf_net::set_vector_kernels(false);
+        rbf_net::accel::set_vector_kernels(false);
     }
     let opts = RunOptions {
         out_dir: args.out.clone(),

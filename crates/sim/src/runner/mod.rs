@@ -46,7 +46,7 @@
 //! only a recorder's failure or a refused reference point is an `Err`. All
 //! buffers are allocated in the constructors; a step never allocates.
 
-use adaptive_ctrl::{AdaptiveSummary, Controller, Measurement, Reference};
+use adaptive_ctrl::{AdaptiveSummary, Controller, Measurement, Reference, Sample};
 use robot_model::{Kinematics, RobotDynamics};
 
 use crate::SimError;
@@ -525,15 +525,14 @@ where
         // projection) in the same call (the torque bit-identical to evaluate).
         let plant = self.ode.plant();
         let u = &mut self.ode.u;
-        self.controller.evaluate_and_step(
+        let sample = Sample {
             t,
+            ts: self.cfg.ts,
             meas,
             reference,
-            self.cfg.ts,
-            &mut self.state,
-            u,
-            &mut self.rate,
-        );
+        };
+        self.controller
+            .evaluate_and_step(&sample, &mut self.state, u, &mut self.rate);
         plant.saturate(u);
         // 5. torque and adaptive state.
         check_vec("u", u, limit).or_else(|| check_summaries(summaries, limit))

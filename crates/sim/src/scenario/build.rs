@@ -5,8 +5,8 @@ use adaptive_ctrl::{
     Controller, Decentralized, NetworkInput, NetworkSpec, NnAdaptive, SlidingGainLaw, SwitchFn,
 };
 use rbf_net::{
-    AnyBasis, AnyLaw, DeadZone, EModification, Gradient, JointGaussian, LearningRate, Projection,
-    SeparableGaussian, SigmaModification,
+    AnyBasis, AnyLaw, DeadZone, GradientLaw, JointGaussian, Leakage, LearningRate, Projection,
+    SeparableGaussian,
 };
 use robot_model::{CylindricalParams, CylindricalRobot, ModelError, RobotDynamics};
 
@@ -434,11 +434,7 @@ pub(super) fn variant_parts(variant: VariantName, robot: &RobotSpec) -> Vec<(Str
             let network = match variant {
                 VariantName::Nn => Some(NetworkSpecToml::default()),
                 VariantName::NnPlain => Some(NetworkSpecToml {
-                    law: LawSpec::Gradient {
-                        eta: EtaSpec::Scalar(0.109),
-                        projection: None,
-                        dead_zone: None,
-                    },
+                    law: LawSpec::new(LawKind::Gradient, 0.109),
                     ..NetworkSpecToml::default()
                 }),
                 VariantName::Pd | VariantName::PdSmc => None,
@@ -460,6 +456,16 @@ pub(super) fn variant_parts(variant: VariantName, robot: &RobotSpec) -> Vec<(Str
 }
 
 fn resolve_network(mut n: NetworkSpecToml) -> NetworkSpecToml {
+    let law = &mut n.law;
+    match law.kind {
+        LawKind::Gradient => {}
+        LawKind::EMod => {
+            law.delta.get_or_insert(LawSpec::DEFAULT_LEAKAGE);
+        }
+        LawKind::SigmaMod => {
+            law.sigma.get_or_insert(LawSpec::DEFAULT_LEAKAGE);
+        }
+    }
     match &mut n.basis {
         BasisSpec::Separable(b) if b.means.is_none() => {
             b.lo.get_or_insert(-5.0);
@@ -698,61 +704,44 @@ fn make_rate(eta: &EtaSpec, n_basis: usize, path: &str) -> Result<LearningRate, 
 }
 
 fn make_law(l: &LawSpec, n_basis: usize, path: &str) -> Result<AnyLaw, ScenarioError> {
-    let (inner, projection, dead_zone) = match l {
-        LawSpec::Gradient {
-            eta,
-            projection,
-            dead_zone,
-        } => {
-            let rate = make_rate(eta, n_basis, &format!("{path}.eta"))?;
-            (
-                AnyLaw::Gradient(Gradient::new(rate).map_err(|e| rejected(path, e))?),
-                projection,
-                dead_zone,
-            )
+    let rate = make_rate(&l.eta, n_basis, &format!("{path}.eta"))?;
+    let only = |field: &str, given: Option<f64>, kind: &str| match given {
+        Some(v) => Err(inconsistent(
+            &format!("{path}.{field}"),
+            format!("{field} = {v} is given, but only kind = \"{kind}\" has a `{field}`"),
+        )),
+        None => Ok(()),
+    };
+    let leakage = match l.kind {
+        LawKind::Gradient => {
+            only("delta", l.delta, "e-mod")?;
+            only("sigma", l.sigma, "sigma-mod")?;
+            Leakage::None
         }
-        LawSpec::EMod {
-            eta,
-            delta,
-            projection,
-            dead_zone,
-        } => {
-            let rate = make_rate(eta, n_basis, &format!("{path}.eta"))?;
-            let delta = non_negative(&format!("{path}.delta"), *delta)?;
-            (
-                AnyLaw::EModification(
-                    EModification::new(rate, delta).map_err(|e| rejected(path, e))?,
-                ),
-                projection,
-                dead_zone,
-            )
+        LawKind::EMod => {
+            only("sigma", l.sigma, "sigma-mod")?;
+            let delta = l.delta.unwrap_or(LawSpec::DEFAULT_LEAKAGE);
+            Leakage::EMod {
+                delta: non_negative(&format!("{path}.delta"), delta)?,
+            }
         }
-        LawSpec::SigmaMod {
-            eta,
-            sigma,
-            projection,
-            dead_zone,
-        } => {
-            let rate = make_rate(eta, n_basis, &format!("{path}.eta"))?;
-            let sigma = non_negative(&format!("{path}.sigma"), *sigma)?;
-            (
-                AnyLaw::SigmaModification(
-                    SigmaModification::new(rate, sigma).map_err(|e| rejected(path, e))?,
-                ),
-                projection,
-                dead_zone,
-            )
+        LawKind::SigmaMod => {
+            only("delta", l.delta, "e-mod")?;
+            let sigma = l.sigma.unwrap_or(LawSpec::DEFAULT_LEAKAGE);
+            Leakage::Sigma {
+                sigma: non_negative(&format!("{path}.sigma"), sigma)?,
+            }
         }
     };
-    let mut law = inner;
-    if let Some(d0) = dead_zone {
-        let d0 = non_negative(&format!("{path}.dead_zone"), *d0)?;
+    let mut law = AnyLaw::Gradient(GradientLaw::new(rate, leakage).map_err(|e| rejected(path, e))?);
+    if let Some(d0) = l.dead_zone {
+        let d0 = non_negative(&format!("{path}.dead_zone"), d0)?;
         law = AnyLaw::DeadZone(Box::new(
             DeadZone::new(law, d0).map_err(|e| rejected(path, e))?,
         ));
     }
-    if let Some(bound) = projection {
-        let bound = positive(&format!("{path}.projection"), *bound)?;
+    if let Some(bound) = l.projection {
+        let bound = positive(&format!("{path}.projection"), bound)?;
         law = AnyLaw::Projection(Box::new(
             Projection::new(law, bound).map_err(|e| rejected(path, e))?,
         ));

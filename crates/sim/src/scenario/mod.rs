@@ -840,71 +840,73 @@ pub struct JointSpec {
     pub widths: Option<Vec<f64>>,
 }
 
-/// The weight-adaptation law (`kind = "gradient" | "e-mod" | "sigma-mod"`),
-/// optionally wrapped in a dead zone and a projection (the projection is
-/// outermost).
+/// The weight-adaptation law: the gradient law with the leakage that
+/// `kind` names (`"gradient"`: none, eq. 21; `"e-mod"`: `delta |e_f|`,
+/// eq. 28; `"sigma-mod"`: `sigma`), optionally wrapped in a dead zone and a
+/// projection (the projection is outermost).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
-pub enum LawSpec {
+#[serde(deny_unknown_fields)]
+pub struct LawSpec {
+    /// The leakage.
+    pub kind: LawKind,
+    /// Learning rate `eta`. Paper: 0.109.
+    #[serde(default = "default_eta")]
+    pub eta: EtaSpec,
+    /// e-modification's `delta` (>= 0; default 0.01, the paper's); only with
+    /// `kind = "e-mod"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub delta: Option<f64>,
+    /// sigma-modification's `sigma` (>= 0; default 0.01); only with
+    /// `kind = "sigma-mod"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sigma: Option<f64>,
+    /// Frobenius-ball bound of a projection wrapper (> 0); absent = none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub projection: Option<f64>,
+    /// Dead-zone width `d0` on `|e_f|` (>= 0); absent = none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dead_zone: Option<f64>,
+}
+
+/// The leakage of a [`LawSpec`] (`kind`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LawKind {
     /// eq. 21: `Theta' = eta Y e_f^T`.
-    Gradient {
-        /// Learning rate `eta`. Paper: 0.109.
-        #[serde(default = "default_eta")]
-        eta: EtaSpec,
-        /// Frobenius-ball bound of a projection wrapper (> 0); absent = none.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        projection: Option<f64>,
-        /// Dead-zone width `d0` on `|e_f|` (>= 0); absent = none.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        dead_zone: Option<f64>,
-    },
+    Gradient,
     /// eq. 28: `Theta' = eta Y e_f^T - delta |e_f| eta Theta`.
-    EMod {
-        /// Learning rate `eta`. Paper: 0.109.
-        #[serde(default = "default_eta")]
-        eta: EtaSpec,
-        /// `delta` (>= 0). Paper: 0.01.
-        #[serde(default = "default_delta")]
-        delta: f64,
-        /// Frobenius-ball bound of a projection wrapper (> 0); absent = none.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        projection: Option<f64>,
-        /// Dead-zone width `d0` on `|e_f|` (>= 0); absent = none.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        dead_zone: Option<f64>,
-    },
+    EMod,
     /// sigma-modification: `Theta' = eta Y e_f^T - sigma eta Theta`.
-    SigmaMod {
-        /// Learning rate `eta`. Paper: 0.109.
-        #[serde(default = "default_eta")]
-        eta: EtaSpec,
-        /// Leakage `sigma` (>= 0). Default 0.01.
-        #[serde(default = "default_delta")]
-        sigma: f64,
-        /// Frobenius-ball bound of a projection wrapper (> 0); absent = none.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        projection: Option<f64>,
-        /// Dead-zone width `d0` on `|e_f|` (>= 0); absent = none.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        dead_zone: Option<f64>,
-    },
+    SigmaMod,
+}
+
+impl LawSpec {
+    /// The default of `delta` (e-modification) and of `sigma`
+    /// (sigma-modification).
+    pub const DEFAULT_LEAKAGE: f64 = 0.01;
+
+    /// A law of `kind` with learning rate `eta` and the default leakage, no
+    /// wrappers.
+    pub fn new(kind: LawKind, eta: f64) -> Self {
+        let leak = Some(Self::DEFAULT_LEAKAGE);
+        LawSpec {
+            kind,
+            eta: EtaSpec::Scalar(eta),
+            delta: leak.filter(|_| kind == LawKind::EMod),
+            sigma: leak.filter(|_| kind == LawKind::SigmaMod),
+            projection: None,
+            dead_zone: None,
+        }
+    }
 }
 
 fn default_eta() -> EtaSpec {
     EtaSpec::Scalar(0.109)
 }
-fn default_delta() -> f64 {
-    0.01
-}
 
 impl Default for LawSpec {
     fn default() -> Self {
-        Self::EMod {
-            eta: default_eta(),
-            delta: default_delta(),
-            projection: None,
-            dead_zone: None,
-        }
+        Self::new(LawKind::EMod, 0.109)
     }
 }
 

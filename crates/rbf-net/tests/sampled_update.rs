@@ -1,25 +1,25 @@
-//! Law checked: `LearningLaw::output_and_rate` equals `network_output`
-//! followed by `weight_rate`, bit for bit, for every law (gradient, e- and
-//! sigma-modification with scalar and diagonal `eta`, projection, dead zone,
-//! `AnyLaw` and a law that keeps the default), for contiguous, padded
-//! (owned `Mat`) and strided (row-major) views; and the output is
-//! `Theta^T Y` (eq. 19) to rounding. Likewise `output_and_step` gives the
-//! output of `network_output` bit for bit and steps the weights: for the
-//! leakage laws (and the dead zone and `AnyLaw` around them) by the factored
-//! forward-Euler step `(1 - ts eta_i c) t + (ts eta_i e_j) y_i` (with
-//! fused multiply-adds, as `rbf_net`'s docs give it), bit for bit,
-//! which equals `t + ts * rate` to a few ulp; for the others (projection, a
-//! law with the defaults) by `t + ts * rate` and `project`, bit for bit.
+//! Law checked: the sampled update `rbf_net::output_and_step` gives the
+//! output of `network_output` bit for bit and steps the weights: a
+//! `GradientLaw` (also inside a dead zone and `AnyLaw`) by the factored
+//! forward-Euler step `(1 - ts eta_i c) t + (ts eta_i e_j) y_i` written out
+//! here with fused multiply-adds, bit for bit, which is within
+//! `4 eps (|t| + ts eta_i (|y_i e_j| + c |t|))` of the plain Euler step
+//! `t + ts * rate`; every other law (projection, a law of another crate) by
+//! `t + ts * rate` and `project`, bit for bit. Each result is the same
+//! through contiguous, padded (owned `Mat`) and strided (row-major) views,
+//! and so are `network_output` (the accelerated pass against the plain
+//! element loop) and `weight_rate`; the output is `Theta^T Y` (eq. 19) to
+//! rounding.
 
 use faer::{Mat, MatMut, MatRef};
 use proptest::prelude::*;
 use rbf_net::{
-    AnyLaw, DeadZone, EModification, Gradient, LearningLaw, LearningRate, Projection, RbfError,
-    SigmaModification, network_output,
+    AnyLaw, DeadZone, GradientLaw, LearningLaw, LearningRate, Projection, RbfError, network_output,
+    output_and_step,
 };
 
-/// A law that only implements `weight_rate` (uses the provided default).
-struct Plain(Gradient);
+/// A law of another crate: only `weight_rate` (and `check_dims`).
+struct Plain(GradientLaw);
 impl LearningLaw for Plain {
     fn weight_rate(&self, y: &[f64], e_f: &[f64], w: MatRef<'_, f64>, out: MatMut<'_, f64>) {
         self.0.weight_rate(y, e_f, w, out);
@@ -44,8 +44,9 @@ fn separate(law: &impl LearningLaw, y: &[f64], e: &[f64], th: &[f64]) -> (Vec<f6
     (o, r)
 }
 
-/// The fused call through three kinds of views, each returned column-major.
-fn fused_all(
+/// `network_output` and `weight_rate` through three kinds of views, each
+/// returned column-major.
+fn views_all(
     law: &impl LearningLaw,
     y: &[f64],
     e: &[f64],
@@ -56,19 +57,16 @@ fn fused_all(
     // Contiguous.
     let mut o = vec![f64::NAN; m];
     let mut r = vec![f64::NAN; n * m];
-    law.output_and_rate(
-        y,
-        e,
-        MatRef::from_column_major_slice(th, n, m),
-        &mut o,
-        MatMut::from_column_major_slice_mut(&mut r, n, m),
-    );
+    let w = MatRef::from_column_major_slice(th, n, m);
+    network_output(w, y, &mut o);
+    law.weight_rate(y, e, w, MatMut::from_column_major_slice_mut(&mut r, n, m));
     res.push((o, r));
     // Owned Mat (column stride possibly padded beyond n).
     let wm = Mat::from_fn(n, m, |i, j| th[j * n + i]);
     let mut rm = Mat::from_fn(n, m, |_, _| f64::NAN);
     let mut o = vec![f64::NAN; m];
-    law.output_and_rate(y, e, wm.as_ref(), &mut o, rm.as_mut());
+    network_output(wm.as_ref(), y, &mut o);
+    law.weight_rate(y, e, wm.as_ref(), rm.as_mut());
     let r: Vec<f64> = (0..n * m).map(|k| rm[(k % n, k / n)]).collect();
     res.push((o, r));
     // Strided (row-major) views.
@@ -80,13 +78,9 @@ fn fused_all(
     }
     let mut r_rm = vec![f64::NAN; n * m];
     let mut o = vec![f64::NAN; m];
-    law.output_and_rate(
-        y,
-        e,
-        MatRef::from_row_major_slice(&th_rm, n, m),
-        &mut o,
-        MatMut::from_row_major_slice_mut(&mut r_rm, n, m),
-    );
+    let w = MatRef::from_row_major_slice(&th_rm, n, m);
+    network_output(w, y, &mut o);
+    law.weight_rate(y, e, w, MatMut::from_row_major_slice_mut(&mut r_rm, n, m));
     let r: Vec<f64> = (0..n * m).map(|k| r_rm[(k % n) * m + k / n]).collect();
     res.push((o, r));
     res
@@ -154,7 +148,8 @@ fn stepped_all(
     let mut w = th.to_vec();
     let mut o = vec![f64::NAN; m];
     let mut scratch = vec![f64::NAN; n * m];
-    law.output_and_step(
+    output_and_step(
+        law,
         y,
         e,
         ts,
@@ -166,7 +161,7 @@ fn stepped_all(
     let mut wm = Mat::from_fn(n, m, |i, j| th[j * n + i]);
     let mut sm = Mat::from_fn(n, m, |_, _| f64::NAN);
     let mut o = vec![f64::NAN; m];
-    law.output_and_step(y, e, ts, wm.as_mut(), &mut o, sm.as_mut());
+    output_and_step(law, y, e, ts, wm.as_mut(), &mut o, sm.as_mut());
     res.push((o, (0..n * m).map(|k| wm[(k % n, k / n)]).collect()));
     let mut w_rm = vec![0.0; n * m];
     for j in 0..m {
@@ -176,7 +171,8 @@ fn stepped_all(
     }
     let mut s_rm = vec![f64::NAN; n * m];
     let mut o = vec![f64::NAN; m];
-    law.output_and_step(
+    output_and_step(
+        law,
         y,
         e,
         ts,
@@ -203,7 +199,7 @@ fn check(
         }
     }
     let (o, r) = separate(law, y, e, th);
-    for (fo, fr) in fused_all(law, y, e, th) {
+    for (fo, fr) in views_all(law, y, e, th) {
         prop_assert_eq!(bits(&fo), bits(&o));
         prop_assert_eq!(bits(&fr), bits(&r));
     }
@@ -232,7 +228,7 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(128))]
 
     #[test]
-    fn fused_equals_separate_for_every_law(
+    fn sampled_update_for_every_law(
         (y, e, th, d) in case(),
         delta in 0.0f64..1.0,
         sigma in 0.0f64..1.0,
@@ -240,9 +236,9 @@ proptest! {
         d0 in 0.0f64..3.0,
     ) {
         for eta in [LearningRate::Scalar(d[0]), LearningRate::Diagonal(d.clone())] {
-            let g = Gradient::new(eta.clone()).unwrap();
-            let em = EModification::new(eta.clone(), delta).unwrap();
-            let sm = SigmaModification::new(eta.clone(), sigma).unwrap();
+            let g = GradientLaw::plain(eta.clone()).unwrap();
+            let em = GradientLaw::e_modification(eta.clone(), delta).unwrap();
+            let sm = GradientLaw::sigma_modification(eta.clone(), sigma).unwrap();
             let (fg, fem, fsm) = (
                 Step::Factored(&eta, None),
                 Step::Factored(&eta, Some(delta * norm(&e))),
@@ -276,12 +272,12 @@ proptest! {
 #[test]
 fn comparison_detects_a_changed_output() {
     let eta = LearningRate::Scalar(0.5);
-    let law = Gradient::new(eta.clone()).unwrap();
+    let law = GradientLaw::plain(eta.clone()).unwrap();
     let (y, e, th) = ([0.5, 0.25, 1.0], [1.0], [0.1, -0.2, 0.3]);
     let (o, _) = separate(&law, &y, &e, &th);
     let mut th2 = th;
     th2[2] += 1e-3;
-    let f = fused_all(&law, &y, &e, &th2);
+    let f = views_all(&law, &y, &e, &th2);
     assert_ne!(bits(&f[0].0), bits(&o));
     // The stepped weights see a changed step.
     let (_, w) = stepped_separately(&law, Step::Factored(&eta, None), &y, &e, &th, 1e-3);
