@@ -3,20 +3,19 @@
 //!
 //! `rbf_net`'s fused kernel is compiled a second time with AVX-512F/VL
 //! enabled, for their 32 vector registers; its operations are meant to stay
-//! 256-bit wide. 512-bit arithmetic is slower on the development machine
-//! (one try: `FusedNets` 80 -> 98 ns a call), and the compiler emits it on
-//! its own for some code (it cleared zero-initialized arrays with 512-bit
-//! stores in an earlier version). This builds the `sim` binary in release
-//! mode, disassembles it with `objdump`, and fails if one of the wide
-//! functions is missing or uses a `zmm` register.
+//! 256-bit wide, because 512-bit arithmetic is slower there
+//! (`docs/performance.md`), and the compiler may emit it on its own (for
+//! example to clear a zero-initialized array). This builds the `sim` binary
+//! in release mode, disassembles it with `objdump`, and fails if one of the
+//! wide functions is missing or uses a `zmm` register.
 
 use std::path::PathBuf;
 use std::process::{Command, ExitCode};
 
 /// The wide compilations (demangled names, as `objdump -C` prints them).
 const WIDE: &[&str] = &[
-    "rbf_net::fused::avx::step_wide",
-    "rbf_net::fused::avx::rate_wide",
+    "rbf_net::accel::fused::avx::step_wide",
+    "rbf_net::accel::fused::avx::rate_wide",
 ];
 
 /// Build, disassemble, check; report what is wrong.

@@ -69,7 +69,7 @@ pub struct Decentralized<C> {
     /// Union of the parts' joints, in part order.
     joints: Vec<usize>,
     /// The fused step and evaluation, if every part qualifies (type docs).
-    fused: Option<FusedStep>,
+    pub(crate) fused: Option<FusedStep>,
 }
 
 impl<C: JointController> Decentralized<C> {

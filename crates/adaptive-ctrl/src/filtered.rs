@@ -25,7 +25,7 @@ pub fn filtered_error(e: &[f64], edot: &[f64], lambda: &[f64], out: &mut [f64]) 
     }
 }
 
-/// The sign function with `sgn(0) = 0` (PAPER_SCENARIO.md): `1` for
+/// The sign function with `sgn(0) = 0` (`docs/theory/controller.md`): `1` for
 /// positive, `-1` for negative input, `0` for `+-0` and for NaN.
 ///
 /// Unlike [`f64::signum`], which maps `+0.0` to `1.0`. Written as the

@@ -299,3 +299,42 @@ fn joint_torque(jp: &JointPlan, r: f64, ef: f64, state: &[f64]) -> f64 {
     let sliding = jp.sliding.map(|(switch, at)| (state[at], switch));
     torque(jp.k, ef, Some(r), sliding)
 }
+
+#[cfg(test)]
+mod tests {
+    //! Law checked: the paper's controller builds a fused step, which runs
+    //! (on a CPU with AVX2 + FMA) for inputs inside the networks' range and
+    //! declines, touching nothing, for one outside it.
+    use crate::paper::{self, PaperVariant};
+    use crate::{Controller, Measurement, Reference};
+
+    #[test]
+    fn the_paper_controllers_fused_step_runs() {
+        let mut c = paper::controller(PaperVariant::Nn).unwrap();
+        let mut state = vec![0.0; c.state_len()];
+        c.init_state(&mut state);
+        let f = c.fused.as_mut().expect("the paper controller is fused");
+        let (q, qd) = ([0.3, 0.7, 0.1], [0.01, -0.02, 0.0]);
+        let (rq, rqd, rqdd) = ([0.28, 0.78, 0.1], [0.04, -0.15, 0.03], [-0.05, 0.02, 0.0]);
+        let meas = Measurement { q: &q, qd: &qd };
+        let mut u = [0.0; 3];
+        let reference = Reference {
+            q: &rq,
+            qd: &rqd,
+            qdd: &rqdd,
+        };
+        assert_eq!(
+            f.step(meas, reference, 1e-4, &mut state, &mut u),
+            cfg!(vector_cpu)
+        );
+        let far = [40.0, 0.78, 0.1];
+        let before = state.clone();
+        let reference = Reference {
+            q: &far,
+            qd: &rqd,
+            qdd: &rqdd,
+        };
+        assert!(!f.step(meas, reference, 1e-4, &mut state, &mut u));
+        assert_eq!(state, before, "declined, the state untouched");
+    }
+}

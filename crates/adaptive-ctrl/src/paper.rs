@@ -1,5 +1,4 @@
-//! The paper's controller and its baselines, exactly as PAPER_SCENARIO.md
-//! fixes them.
+//! The paper's controller and its baselines, with the paper's gains.
 //!
 //! Two decentralized sub-controllers on the cylindrical robot
 //! `q = [gamma, psi, z]` (paper Section IV):
@@ -35,7 +34,7 @@ pub const NN2_JOINTS: [usize; 1] = [2];
 pub const CENTRES_PER_INPUT: usize = 11;
 /// Means of the Gaussians of every input: `c_j = -5 + j`, `j = 0..10`.
 /// The paper's table of means is missing from its text; this is the
-/// project's reconstruction (PAPER_SCENARIO.md).
+/// project's reconstruction (`docs/theory/controller.md`).
 pub const CENTRES: [f64; CENTRES_PER_INPUT] =
     [-5.0, -4.0, -3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0, 4.0, 5.0];
 /// Standard deviation `s` of every Gaussian ("set for all inputs equal to 3").
@@ -90,7 +89,8 @@ impl Default for PaperGains {
     }
 }
 
-/// Which controller of the paper scenario (PAPER_SCENARIO.md, "Baselines").
+/// Which controller of the paper scenario: the paper's, or one of its
+/// baselines.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum PaperVariant {
     /// `"nn"`: the paper's controller, e-modification law (eq. 28) + PD + adaptive sliding term.

@@ -204,6 +204,10 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
 
     #[test]
+    #[cfg_attr(
+        not(vector_cpu),
+        ignore = "this CPU has no AVX2 + FMA: the fused step declines, both sides run the parts"
+    )]
     fn fused_step_equals_the_parts_run_one_by_one(
         samples in prop::collection::vec(sample(), 1..40),
         which in 0usize..4,

@@ -336,9 +336,13 @@ fn same_bytes_with_and_without(test: &str, flag: &str, cases: &[(&str, &str, &st
 /// output file of the run is the same, byte for byte (the summary's wall
 /// time aside), on scenarios that reach the separable basis, both weight
 /// passes, noise, the boundary layer and projection, the continuous loop,
-/// the joint basis and the two-link arm. On a CPU without AVX2 + FMA both
-/// runs are portable and the test checks only determinism.
+/// the joint basis and the two-link arm. Skipped on a CPU without AVX2 +
+/// FMA, where both runs would be portable.
 #[test]
+#[cfg_attr(
+    not(vector_cpu),
+    ignore = "this CPU has no AVX2 + FMA: both runs would take the portable kernels"
+)]
 fn portable_kernels_write_the_same_bytes() {
     same_bytes_with_and_without(
         "portable",

@@ -222,7 +222,7 @@ impl FusedNets {
         }
         #[cfg(target_arch = "x86_64")]
         if let Some(simd) = super::vector_lanes() {
-            return avx::run(self, simd, x, e, ts, avx::InPlace(state), out);
+            return avx::step(self, simd, x, e, ts, state, out);
         }
         let _ = ts;
         false
@@ -253,7 +253,7 @@ impl FusedNets {
         #[cfg(target_arch = "x86_64")]
         if let Some(simd) = super::vector_lanes() {
             let io = avx::Apart { w: state, rate };
-            return avx::run(self, simd, x, e, 0.0, io, out);
+            return avx::rate(self, simd, x, e, io, out);
         }
         false
     }
@@ -370,9 +370,46 @@ mod avx {
         }
     }
 
-    /// Both phases in the compilation the plan allows.
+    /// The step: both phases in the compilation the plan allows.
     #[inline(always)]
-    pub(super) fn run<W: Io>(
+    pub(super) fn step(
+        p: &mut FusedNets,
+        simd: V3,
+        x: &[f64],
+        e: &[f64],
+        ts: f64,
+        state: &mut [f64],
+        out: &mut [f64],
+    ) -> bool {
+        if p.wide {
+            // SAFETY: `wide` is set only where the CPU has AVX-512F and
+            // AVX-512VL (`cpu_has_wide_registers`), the features the wide
+            // compilation enables beyond the token's AVX2 + FMA.
+            return unsafe { step_wide(p, simd, x, e, ts, state, out) };
+        }
+        vectorized(p, simd, x, e, ts, InPlace(state), out)
+    }
+
+    /// The rates: both phases in the compilation the plan allows.
+    #[inline(always)]
+    pub(super) fn rate(
+        p: &mut FusedNets,
+        simd: V3,
+        x: &[f64],
+        e: &[f64],
+        io: Apart<'_>,
+        out: &mut [f64],
+    ) -> bool {
+        if p.wide {
+            // SAFETY: as in `step`.
+            return unsafe { rate_wide(p, simd, x, e, io, out) };
+        }
+        vectorized(p, simd, x, e, 0.0, io, out)
+    }
+
+    /// Both phases as `pulp` vectorizes them, with AVX2 + FMA.
+    #[inline(always)]
+    fn vectorized<W: Io>(
         p: &mut FusedNets,
         simd: V3,
         x: &[f64],
@@ -381,25 +418,18 @@ mod avx {
         io: W,
         out: &mut [f64],
     ) -> bool {
-        if p.wide {
-            // SAFETY: `wide` is set only where the CPU has AVX-512F and
-            // AVX-512VL (`cpu_has_wide_registers`), the features the wide
-            // compilation enables beyond the token's AVX2 + FMA.
-            unsafe { wide(p, simd, x, e, ts, io, out) }
-        } else {
-            let mut args = Phases {
-                p,
-                simd,
-                x,
-                e,
-                ts,
-                io: Some(io),
-                out,
-            };
-            // The arguments by reference: one register into the vectorized
-            // function instead of ten words through memory.
-            simd.vectorize(&mut args)
-        }
+        let mut args = Phases {
+            p,
+            simd,
+            x,
+            e,
+            ts,
+            io: Some(io),
+            out,
+        };
+        // The arguments by reference: one register into the vectorized
+        // function instead of ten words through memory.
+        simd.vectorize(&mut args)
     }
 
     /// [`phases`]' arguments, as `pulp` vectorizes it (a struct, not a
@@ -431,21 +461,35 @@ mod avx {
         }
     }
 
-    /// [`phases`] with AVX-512F/VL enabled: the compiler may use 32 vector
-    /// registers (fewer spills); the operations are the token's 256-bit
-    /// ones, so the bits are the same.
+    /// The step with AVX-512F/VL enabled as well: the compiler may use 32
+    /// vector registers (fewer spills); the operations are the token's
+    /// 256-bit ones, so the bits are the same.
     #[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
     #[inline(never)]
-    fn wide<W: Io>(
+    fn step_wide(
         p: &mut FusedNets,
         simd: V3,
         x: &[f64],
         e: &[f64],
         ts: f64,
-        io: W,
+        state: &mut [f64],
         out: &mut [f64],
     ) -> bool {
-        phases(p, Avx2(simd), x, e, ts, io, out)
+        phases(p, Avx2(simd), x, e, ts, InPlace(state), out)
+    }
+
+    /// The rates with AVX-512F/VL enabled as well (as [`step_wide`]).
+    #[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
+    #[inline(never)]
+    fn rate_wide(
+        p: &mut FusedNets,
+        simd: V3,
+        x: &[f64],
+        e: &[f64],
+        io: Apart<'_>,
+        out: &mut [f64],
+    ) -> bool {
+        phases(p, Avx2(simd), x, e, 0.0, io, out)
     }
 
     /// The kernels (`A`, `B`) of every group first, then network by
