@@ -3,11 +3,11 @@
 //! reference is given, `evaluate` builds both network inputs, evaluates both
 //! bases, both network outputs, the torque, and the rates of all 222
 //! adaptive states. Run-time dispatched (`AnyBasis`/`AnyLaw`) and statically
-//! typed variants. Target: <= 100 ns median. The `*_sampled_step_*` benches
-//! time `evaluate_and_step` instead (what the sampled-data loop calls): the
-//! same work plus the forward-Euler update of the 222 states. Both go
-//! through `Decentralized`'s fused step (all networks in one
-//! `rbf_net::FusedNets` call); the `paper_*_unfused` benches have it off.
+//! typed variants. The `*_sampled_step_*` benches time `evaluate_and_step`
+//! instead (what the sampled-data loop calls): the same work plus the
+//! forward-Euler update of the 222 states. Both go through `Decentralized`'s
+//! fused step (all networks in one `rbf_net::accel::FusedNets` call); the
+//! `paper_*_unfused` benches have it off.
 //!
 //! `cargo bench -p adaptive-ctrl --bench controller -- --warm-up-time 1 --measurement-time 3`
 
@@ -17,8 +17,7 @@ use adaptive_ctrl::paper::{self, PaperVariant};
 use adaptive_ctrl::{Controller, Measurement, Reference, Sample};
 use criterion::{Criterion, criterion_group, criterion_main};
 
-/// A reference of the paper's magnitudes (`q_d`, `qd_d`, `qdd_d`) with no
-/// component exactly -1, 0 or 1 (see `bench_step`).
+/// A reference of the paper's magnitudes (`q_d`, `qd_d`, `qdd_d`).
 const REFERENCE: ([f64; 3], [f64; 3], [f64; 3]) = (
     [0.2828, 0.7, 0.0123],
     [0.0444, -0.1571, 0.0339],
@@ -34,9 +33,6 @@ fn bench_step<C: Controller>(c: &mut Criterion, name: &str, mut ctrl: C) {
     let mut u = [0.0; 3];
     let q = [0.3, 0.7, 0.1];
     let qd = [0.01, -0.02, 0.003];
-    // No reference component is exactly -1, 0 or 1: the basis copies a
-    // cached row for those (meant for sgn(qd)), which a run almost never
-    // hits for q_d, qd_d, qdd_d, so such inputs would time a cheaper step.
     let (rq, rqd, rqdd) = REFERENCE;
     let mut stepped = state.clone();
     c.bench_function(&name.replace("_step_", "_sampled_step_"), |b| {

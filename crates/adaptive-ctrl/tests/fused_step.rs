@@ -1,5 +1,5 @@
 //! Law checked: the fused sampled step of `Decentralized` (all networks in
-//! one `rbf_net::FusedNets` call) gives, bit for bit, the torque and the
+//! one `rbf_net::accel::FusedNets` call) gives, bit for bit, the torque and the
 //! stepped state of the parts run one by one (`set_fused(false)`), sample
 //! after sample, and its fused `evaluate` the torque and the state rates of
 //! the parts' `evaluate` (and the same torque as the step): for the paper's

@@ -14,7 +14,7 @@ use rbf_net::{
 };
 
 /// NN1 and NN2 inputs at `n` times over one period of the paper's path
-/// (PAPER_SCENARIO.md eqs. 32-34 and the inverse kinematics with rates).
+/// (its eqs. 32-34 and the inverse kinematics with rates).
 fn paper_inputs(n: usize) -> (Vec<[f64; 8]>, Vec<[f64; 4]>) {
     let mut nn1 = Vec::with_capacity(n);
     let mut nn2 = Vec::with_capacity(n);

@@ -1,9 +1,9 @@
 //! Speed of the paper scenario's inner loop: one full sample (reference,
-//! paper controller, RK4 plant step, metrics recorder; target <= 150 ns), the
-//! controller and the plant step alone (issue #5's definition of a sample),
-//! the parts of a sample, and the whole 60 s run (600,000 samples, metrics
-//! only; target <= 100 ms) on one thread and on two (`run_pipelined`: the
-//! reference and the recording on a worker thread).
+//! paper controller, RK4 plant step, metrics recorder), the controller and
+//! the plant step alone (the feedback chain of a sample), the parts of a
+//! sample, and the whole 60 s run (600,000 samples, metrics only) on one
+//! thread and on two (`run_pipelined`: the reference and the recording on a
+//! worker thread).
 //!
 //! `cargo bench -p sim --bench sample -- --warm-up-time 1 --measurement-time 3`
 
@@ -97,8 +97,8 @@ fn one_sample(c: &mut Criterion) {
     });
 }
 
-/// Issue #5 defines a sample as "controller + RK4 plant step": this times
-/// exactly that, the controller's `evaluate_and_step` on the plant state
+/// The feedback chain of a sample, controller and RK4 plant step: this
+/// times exactly that, the controller's `evaluate_and_step` on the plant state
 /// (the ideal plant's measurement) and one RK4 step of the plant with the
 /// torque held, with the paper path's reference read from a table computed
 /// beforehand (the whole 60 s run; at its end plant and controller start

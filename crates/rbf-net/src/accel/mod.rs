@@ -20,18 +20,23 @@
 //! output, the factored step or the rate).
 //!
 //! **One source, two compilations.** Every kernel is written once over the
-//! four-lane [`lanes::Lanes`](self) vocabulary and compiled for portable
+//! four-lane vocabulary of `lanes::Lanes` and compiled for portable
 //! `[f64; 4]` lanes and, where the CPU has them, for AVX2 + FMA (`pulp`'s
 //! V3 token, chosen at run time). Each lane operation is one IEEE operation,
 //! so both give the same bits on every CPU; [`set_vector_kernels`] turns
 //! the vector compilation off for the whole process, to compare.
 //!
 //! **How it is tested.** Unit tests here run both compilations side by side
-//! on the same inputs, bit for bit. `tests/accel.rs` checks every kernel
-//! against the plain modules (`SeparableGaussian::eval_direct`, the plain
-//! output, `weight_rate` and the Euler step) over the range the kernels
-//! accept and past its edges, and `tests/fused_nets.rs` checks
-//! [`FusedNets`] bit for bit against the general path.
+//! on the same inputs, bit for bit (the evaluation, the passes against a
+//! reference written out from `pass`'s docs), and the exponential against
+//! `libm`. Against the plain modules: `tests/accel.rs` the row against
+//! `SeparableGaussian::eval_direct` over the whole range the row accepts
+//! and past its edges; `tests/sampled_update.rs` the output against the
+//! plain element-by-element sum (bit for bit) and the factored step against
+//! the Euler step of `weight_rate` (within its bound); `tests/fused_nets.rs`
+//! [`FusedNets`] against the general path (bit for bit). The tests that
+//! need the vector compilation are skipped, saying so, on a CPU without
+//! AVX2 + FMA.
 //!
 //! This is the only module of the crate that uses `unsafe`,
 //! `#[target_feature]` or `core::arch`.
