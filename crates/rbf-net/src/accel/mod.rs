@@ -140,3 +140,20 @@ impl<K: Kernel> pulp::NullaryFnOnce for InAvx2<K> {
 pub fn takes_row(basis: &crate::SeparableGaussian, input: usize) -> bool {
     basis.rows().is_fast(input)
 }
+
+#[cfg(test)]
+mod tests {
+    //! Law checked: the switch forbids the vector compilation and allows it
+    //! back; allowed, it runs exactly where the CPU has AVX2 and FMA.
+    //! (Flipping it while other tests run is harmless: both compilations
+    //! give the same bits.)
+    use super::*;
+
+    #[test]
+    fn the_switch_turns_the_vector_compilation_off_and_back_on() {
+        set_vector_kernels(false);
+        assert!(!vector_kernels());
+        set_vector_kernels(true);
+        assert_eq!(vector_kernels(), cfg!(vector_cpu));
+    }
+}
