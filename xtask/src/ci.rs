@@ -1,7 +1,14 @@
-//! `cargo xtask ci`: the same steps as `.ci/run`, stopping at the first
-//! failure: the cargo steps below, then `cargo xtask asm`.
+//! `cargo xtask ci`: what CI runs, the one definition (`.ci/run` installs
+//! what the machine lacks and calls this). Stops at the first failure.
+//!
+//! Property tests draw their cases from `PROPTEST_RNG_SEED`: set here to a
+//! fixed seed unless the caller chose one, so that a CI run is reproducible
+//! (locally, `cargo test` alone draws fresh cases every run).
 
 use std::process::{Command, ExitCode};
+
+/// The seed of the property tests when the caller sets none.
+const PROPTEST_SEED: &str = "20261212";
 
 /// The CI steps, in order: each is a cargo invocation.
 const STEPS: &[&[&str]] = &[
@@ -10,19 +17,28 @@ const STEPS: &[&[&str]] = &[
         "clippy",
         "--workspace",
         "--all-targets",
+        "--locked",
         "--",
         "-D",
         "warnings",
     ],
-    &["test", "--workspace"],
+    // The README's test command, with the lock file enforced.
+    &["test", "--workspace", "--locked"],
 ];
 
 /// Run every step, then the `asm` check; report the first that fails.
 pub fn run() -> ExitCode {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
+    let seed = std::env::var("PROPTEST_RNG_SEED").unwrap_or_else(|_| PROPTEST_SEED.to_owned());
+    eprintln!("== PROPTEST_RNG_SEED={seed}");
     for step in STEPS {
         eprintln!("== cargo {}", step.join(" "));
-        match Command::new(&cargo).args(*step).status() {
+        let status = Command::new(&cargo)
+            .args(*step)
+            .env("PROPTEST_RNG_SEED", &seed)
+            .env("CARGO_TERM_COLOR", "never")
+            .status();
+        match status {
             Ok(status) if status.success() => {}
             Ok(status) => {
                 eprintln!(
@@ -37,5 +53,6 @@ pub fn run() -> ExitCode {
             }
         }
     }
+    eprintln!("== cargo xtask asm");
     crate::asm::run()
 }

@@ -1,5 +1,5 @@
 //! Law checked: the composite control law and its rates, against formulas
-//! written out here from PAPER_SCENARIO.md (not from the code):
+//! written out here from `docs/paper-scenario.md` (not from the code):
 //!   e = q - q_d, edot = qd - qd_d, e_f = edot + Lambda e           (3, 4)
 //!   u_j = -(Theta_hat^T Y(x))_j - K_j e_f,j - eps_hat switch(e_f,j) (13, 14, 19)
 //!   Theta_hat' = eta Y e_f^T - delta |e_f| eta Theta_hat            (28)

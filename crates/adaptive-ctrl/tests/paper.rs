@@ -1,4 +1,4 @@
-//! Law checked: `paper::controller` is the configuration of PAPER_SCENARIO.md
+//! Law checked: `paper::controller` is the configuration of `docs/paper-scenario.md`
 //! (gains, joint sets, network sizes 88 x 2 and 44 x 1, variants nn /
 //! nn-plain / pd / pd-smc, names), the statically typed controller computes
 //! bit-identical numbers, and the first sample of the paper run (robot at

@@ -1,4 +1,4 @@
-//! Law checked: construction validates every parameter (PAPER_SCENARIO.md
+//! Law checked: construction validates every parameter (`docs/paper-scenario.md`
 //! domains: K, Lambda positive finite per joint with one entry per joint;
 //! eta_eps > 0; sigma >= 0; eps_0, eps_init finite >= 0; phi > 0; joints in
 //! range, unique, non-empty; basis inputs matching the input map; law fitting

@@ -389,7 +389,7 @@ impl Kinematics for CylindricalRobot {
         );
     }
 
-    /// Analytic inverse with rates (PAPER_SCENARIO.md "Desired path"):
+    /// Analytic inverse with rates (`docs/paper-scenario.md` "The desired path"):
     /// `gamma = sqrt(x^2 + y^2)`, `psi = atan2(y, x)` (principal value in
     /// `(-pi, pi]`; callers tracking a path that crosses `psi = pi` unwrap it),
     /// `z = z`, and

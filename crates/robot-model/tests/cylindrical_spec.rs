@@ -1,5 +1,5 @@
 //! Law checked: the cylindrical robot reproduces the plant of
-//! PAPER_SCENARIO.md ("Plant", paper eqs. 29-31, Table 1) at hand-computed
+//! `docs/paper-scenario.md` ("The robot", paper eqs. 29-31, Table 1) at hand-computed
 //! points. Every expected value below is derived by hand from the spec's
 //! formulas with the Table 1 numbers (m_R = 1, m_B = 2, L = 0.5, r_B = 0.1,
 //! g = 9.8), not taken from the code.
@@ -51,7 +51,7 @@ fn mass_bounds_are_the_documented_ones() {
 
 #[test]
 fn diagonal_mass_bounds_are_the_documented_ones() {
-    // [m_R, I(L/2), m_R] = [1, 0.01 + 1/48, 1] (PAPER_SCENARIO.md values).
+    // [m_R, I(L/2), m_R] = [1, 0.01 + 1/48, 1] (`docs/paper-scenario.md` values).
     let mut d = [0.0; 3];
     paper_robot().mass_diagonal_lower_bounds(&mut d);
     assert_eq!(d[0], 1.0);
@@ -109,7 +109,7 @@ fn forward_dynamics_at_a_hand_point() {
 
 #[test]
 fn reference_starts_where_the_spec_says() {
-    // PAPER_SCENARIO.md: at t = 0 the path point is (0.2, 0.2, 0), and the
+    // `docs/paper-scenario.md`: at t = 0 the path point is (0.2, 0.2, 0), and the
     // reference starts at gamma_d = 0.2828 (= sqrt(0.08)), psi_d = pi/4, z_d = 0.
     // Rates: pd = (0.2 pi / 10, 0, 2.6 pi / 241), so by the spec's formulas
     // gammad = 0.2 xd / gamma, psid = -0.2 xd / 0.08.

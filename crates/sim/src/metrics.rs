@@ -1,6 +1,6 @@
 //! Summary metrics of a run, accumulated over every sample.
 //!
-//! PAPER_SCENARIO.md "Conventions" and "What a run reports", exactly:
+//! `docs/paper-scenario.md` "Conventions of the reported quantities" and "What a run reports", exactly:
 //!
 //! - errors `e = q - q_d` (joints) and `p - p_d` (task axes); RMS
 //!   `sqrt(mean_k e_k^2)` and `max_k |e_k|` over all samples `k = 0..N-1`
@@ -29,7 +29,7 @@ use crate::SimError;
 use crate::record::{Recorder, SampleRecord};
 use crate::runner::{RunOutcome, RunStatus};
 
-/// The default length of the final window (s), PAPER_SCENARIO.md.
+/// The default length of the final window (s), `docs/paper-scenario.md`.
 pub const DEFAULT_WINDOW_S: f64 = 10.0;
 
 /// First sample of the last-`window_s` window: `N - round(window_s / Ts)`,

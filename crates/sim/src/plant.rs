@@ -17,7 +17,7 @@ use crate::SimError;
 use crate::integrate::OdeSystem;
 use crate::rng::Rng;
 
-/// `sgn(x)` with `sgn(0) = 0` (PAPER_SCENARIO.md "Controller").
+/// `sgn(x)` with `sgn(0) = 0` (`docs/paper-scenario.md` "The controller").
 #[inline]
 pub fn sgn(x: f64) -> f64 {
     if x > 0.0 {

@@ -7,7 +7,7 @@ use adaptive_ctrl::AdaptiveSummary;
 /// Everything refers to the instant `t_k`: the true plant state, the
 /// reference, the torque `u_k` held over `[t_k, t_k + Ts]`, and the adaptive
 /// summaries *before* the update at this sample (those that produced `u_k`,
-/// PAPER_SCENARIO.md "Conventions").
+/// `docs/paper-scenario.md` "Conventions of the reported quantities").
 #[derive(Debug, Clone, Copy)]
 pub struct SampleRecord<'a> {
     /// Sample index `k` (0-based).

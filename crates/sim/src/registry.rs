@@ -2,7 +2,7 @@
 //!
 //! Each is a TOML file in `crates/sim/scenarios/` compiled into the binary
 //! (`include_str!`), so `sim run <name>` needs no file and the files double
-//! as examples of the format. `paper` is PAPER_SCENARIO.md exactly (every
+//! as examples of the format. `paper` is `docs/paper-scenario.md` exactly (every
 //! value a default); the others change one thing each.
 
 use std::path::Path;

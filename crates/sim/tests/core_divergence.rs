@@ -113,7 +113,7 @@ fn paper_gains_at_1_khz_lose_tracking_without_blowing_up() {
     .unwrap();
     let m = rec.finish(&out);
     assert_eq!(out.status, RunStatus::Completed);
-    // 10 kHz: gamma RMS (last 10 s) 2.47e-5 m (PAPER_SCENARIO.md); here > 1e-2 m.
+    // 10 kHz: gamma RMS (last 10 s) 2.47e-5 m (`docs/paper-scenario.md`); here > 1e-2 m.
     assert!(m.joint_rms_window[0] > 1e-2, "{:?}", m.joint_rms_window);
     assert!(m.max_abs_u[1] > 1e4, "{:?}", m.max_abs_u);
 }

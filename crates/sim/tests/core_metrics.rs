@@ -1,4 +1,4 @@
-//! Laws checked: the metrics are exactly the formulas of PAPER_SCENARIO.md
+//! Laws checked: the metrics are exactly the formulas of `docs/paper-scenario.md`
 //! "Conventions" over every recorded sample: RMS = sqrt(mean e^2) and
 //! max |e| per joint and per axis, whole run and window k >= N - round(W/Ts);
 //! max |u|; effort Ts sum u^2; chattering mean_{k=1..N-1} |u_k - u_{k-1}|

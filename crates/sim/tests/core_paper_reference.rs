@@ -1,5 +1,5 @@
 //! Law checked: the project reproduces the paper scenario exactly as
-//! PAPER_SCENARIO.md fixes it. Every value of its "Reference values" table
+//! `docs/paper-scenario.md` fixes it. Every value of its "Reference values" table
 //! (from an independent implementation) is matched to
 //! |a - b| <= 1e-9 |b| + 1e-15, and q(60 s), printed to 12 digits, to
 //! |a - b| <= 5e-13 + 1e-9 |b|. The baselines pd, pd-smc and nn-plain run the

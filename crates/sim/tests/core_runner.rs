@@ -1,4 +1,4 @@
-//! Laws checked (PAPER_SCENARIO.md "Time discretization" and "Conventions"):
+//! Laws checked (`docs/paper-scenario.md`, "Time discretization" and "Conventions of the reported quantities"):
 //! sample k happens at t_k = k Ts; the record shows the true state, the
 //! saturated u_k and the adaptive summaries *before* the update; the adaptive
 //! state is stepped by forward Euler; the plant is integrated over

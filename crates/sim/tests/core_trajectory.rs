@@ -1,5 +1,5 @@
 //! Laws checked: the paper path is eqs. 32-34 written out and its joint
-//! reference is the inverse kinematics of PAPER_SCENARIO.md
+//! reference is the inverse kinematics of `docs/paper-scenario.md`
 //! (gamma = sqrt(x^2 + y^2), psi = atan2(y, x) and the rate formulas given there); analytic
 //! derivatives of sums of sinusoids and of the minimum-jerk quintic agree with
 //! central differences; minimum jerk starts at q0, ends at q1 and holds; joint
@@ -24,7 +24,7 @@ fn sample<T: Trajectory>(tr: &T, t: f64) -> ([f64; 3], [f64; 3], [f64; 3], [f64;
     (q, qd, qdd, p)
 }
 
-/// PAPER_SCENARIO.md "Desired path", written independently of the library.
+/// `docs/paper-scenario.md` "The desired path", written independently of the library.
 fn spec_reference(t: f64) -> ([f64; 3], [f64; 3], [f64; 3], [f64; 3]) {
     let w = 2.0 * PI / 10.0;
     let a = 2.0 * PI * t / 10.0;

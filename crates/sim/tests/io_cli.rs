@@ -2,7 +2,7 @@
 //! fails, 2 on bad usage or an invalid scenario; `list` names every
 //! built-in; `show` prints TOML that `run` accepts back; `--set` edits the
 //! scenario; bare `sim` runs the paper scenario and reproduces its reference
-//! values (PAPER_SCENARIO.md); `--portable` (no AVX2 + FMA kernels) writes
+//! values (`docs/paper-scenario.md`); `--portable` (no AVX2 + FMA kernels) writes
 //! the same bytes.
 
 use std::fs;
@@ -257,7 +257,7 @@ fn divergence_exits_1_with_status_diverged() {
 }
 
 /// `sim` alone is the README's main command: the full paper run. Its
-/// summary must match PAPER_SCENARIO.md's reference values.
+/// summary must match the reference values of `docs/paper-scenario.md`.
 #[test]
 fn bare_sim_runs_the_paper() {
     let d = work_dir("bare");
@@ -268,7 +268,7 @@ fn bare_sim_runs_the_paper() {
     assert_eq!(j["status"], "completed");
     let m = &j["metrics"];
     let get = |k: &str, i: usize| m[k][i].as_f64().unwrap();
-    // PAPER_SCENARIO.md "Reference values", to about 1e-9 relative.
+    // `docs/paper-scenario.md` "Reference values", to about 1e-9 relative.
     let cases = [
         ("joint_rms_window", 0, 2.4739581436e-05),
         ("joint_rms_window", 1, 1.9885175324e-06),

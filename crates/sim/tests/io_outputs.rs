@@ -1,4 +1,4 @@
-//! Law: a run writes a CSV with exactly the rows PAPER_SCENARIO.md
+//! Law: a run writes a CSV with exactly the rows `docs/paper-scenario.md`
 //! prescribes (k mod log_every == 0 plus the last sample), complete and
 //! finite even after a divergence; a summary.json with the status; a
 //! scenario.toml that repeats the run bit-identically; the figures and an
@@ -90,7 +90,7 @@ theta_norm_nn1,theta_norm_nn2";
     expected.push(2499);
     assert_eq!(ks, expected);
     let col = |name: &str| header.iter().position(|h| h == name).unwrap();
-    // Row 0: the paper's initial state and reference (PAPER_SCENARIO.md).
+    // Row 0: the paper's initial state and reference (`docs/paper-scenario.md`).
     let r0 = &rows[0];
     assert_eq!(r0[col("q_gamma")], 0.3);
     assert_eq!(r0[col("q_psi")], 0.7);

@@ -32,7 +32,7 @@ fn empty_file_is_the_paper() {
     assert_eq!(empty, p);
     assert_eq!(paper(), Scenario::paper());
     let built = paper().build().unwrap();
-    // PAPER_SCENARIO.md: Ts = 0.1 ms, 60 s = 600,000 samples, window from 50 s.
+    // `docs/paper-scenario.md`: Ts = 0.1 ms, 60 s = 600,000 samples, window from 50 s.
     assert_eq!(built.loop_cfg.ts, 1e-4);
     assert_eq!(built.loop_cfg.n_samples, 600_000);
     assert_eq!(built.loop_cfg.substeps, 1);
@@ -410,7 +410,7 @@ fn every_error_variant() {
         other => panic!("{other}"),
     }
     // PathOutsideWorkspace: the paper path comes within 0.1236 m of the axis
-    // and reaches 0.3236 m (PAPER_SCENARIO.md).
+    // and reaches 0.3236 m (`docs/paper-scenario.md`).
     match build_err(&p, &["robot.min_radius=0.15"]) {
         ScenarioError::PathOutsideWorkspace {
             field,
@@ -443,7 +443,7 @@ fn every_error_variant() {
     ));
     // UnstableSampling: at 1 kHz, Ts K / M_min,1 = 1e-3 * 100 / I_min for the
     // swing joint (gamma, psi, z = joints 0, 1, 2), with
-    // I_min = m_B r_B^2 / 2 + m_R L^2 / 12 = 0.01 + 1/48 (PAPER_SCENARIO.md);
+    // I_min = m_B r_B^2 / 2 + m_R L^2 / 12 = 0.01 + 1/48 (`docs/paper-scenario.md`);
     // the reach and stroke joints see m_R = 1 kg: 1e-3 * 100 / 1 = 0.1 < 2.
     match build_err(&p, &["sim.ts=1e-3"]) {
         ScenarioError::UnstableSampling {

@@ -1,7 +1,7 @@
 //! The logged time series: its column layout, the CSV recorder and the
 //! in-memory recorder the figures are drawn from.
 //!
-//! Both recorders keep the rows PAPER_SCENARIO.md prescribes: every
+//! Both recorders keep the rows `docs/paper-scenario.md` prescribes: every
 //! `log_every`-th sample (`k mod log_every == 0`) plus the last sample
 //! `k = N - 1`. A row is written only if every value in it is finite, so a
 //! diverging run leaves a valid CSV of complete, finite rows.

@@ -1,6 +1,6 @@
 //! The simulation loops: sampled-data (the paper) and continuous-time.
 //!
-//! **Sampled-data** ([`SampledLoop`], [`run_sampled`]), PAPER_SCENARIO.md
+//! **Sampled-data** ([`SampledLoop`], [`run_sampled`]), `docs/paper-scenario.md`
 //! "Time discretization", at sample `k`, `t_k = k Ts` (computed as `k as f64 * ts`,
 //! never accumulated):
 //!

@@ -419,7 +419,7 @@ fn paper_groups(robot: &RobotSpec) -> Vec<Vec<usize>> {
 }
 
 /// The explicit sub-controllers of a paper variant for `robot`, with the
-/// gains of PAPER_SCENARIO.md.
+/// gains of `docs/paper-scenario.md`.
 pub(super) fn variant_parts(variant: VariantName, robot: &RobotSpec) -> Vec<(String, PartSpec)> {
     let prefix = match variant {
         VariantName::Nn | VariantName::NnPlain => "nn",

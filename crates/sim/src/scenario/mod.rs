@@ -3,7 +3,7 @@
 //! A [`Scenario`] says which robot, reference, controller, plant effects,
 //! measurement noise, time discretization and initial state a run uses. It
 //! is plain data (serde, `deny_unknown_fields` everywhere) whose defaults are
-//! the paper scenario of `PAPER_SCENARIO.md`, so an empty file *is* the paper
+//! the paper scenario of `docs/paper-scenario.md`, so an empty file *is* the paper
 //! run and a file only states what it changes.
 //!
 //! Life cycle:
@@ -1074,7 +1074,7 @@ impl Default for SimSpec {
 // ---------------------------------------------------------------------------
 
 /// A whole run, as written in a scenario file. `Default` is the paper
-/// scenario (PAPER_SCENARIO.md) except for the name.
+/// scenario (`docs/paper-scenario.md`) except for the name.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
@@ -1112,7 +1112,7 @@ pub struct Scenario {
 }
 
 impl Scenario {
-    /// The paper scenario (PAPER_SCENARIO.md), named `paper`.
+    /// The paper scenario (`docs/paper-scenario.md`), named `paper`.
     pub fn paper() -> Self {
         Self {
             name: Some("paper".into()),
