@@ -26,9 +26,9 @@ pub fn run() -> ExitCode {
         return ExitCode::SUCCESS;
     }
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
-    eprintln!("== cargo build --release -p sim --bin sim");
+    eprintln!("== cargo build --release -p sim-cli --bin sim");
     let built = Command::new(&cargo)
-        .args(["build", "--release", "-p", "sim", "--bin", "sim"])
+        .args(["build", "--release", "-p", "sim-cli", "--bin", "sim"])
         .status();
     if !matches!(built, Ok(s) if s.success()) {
         eprintln!("cargo xtask asm: the release build failed ({built:?})");

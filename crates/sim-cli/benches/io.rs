@@ -3,16 +3,17 @@
 //! paper run, and `sim run paper` end to end with every output (target
 //! <= 1 s).
 //!
-//! `cargo bench -p sim --bench io -- --warm-up-time 1 --measurement-time 3`
+//! `cargo bench -p sim-cli --bench io -- --warm-up-time 1 --measurement-time 3`
 
 use std::hint::black_box;
 use std::path::PathBuf;
 
 use adaptive_ctrl::AdaptiveSummary;
 use criterion::{Criterion, criterion_group, criterion_main};
-use sim::output::figures::{FigureMeta, write_figures};
-use sim::output::timeseries::{Columns, CsvRecorder, SeriesRecorder};
-use sim::{Recorder, RunOptions, SampleRecord, registry, run_scenario};
+use sim_cli::output::figures::{FigureMeta, write_figures};
+use sim_cli::output::timeseries::{Columns, CsvRecorder, SeriesRecorder};
+use sim::{Recorder, SampleRecord, registry};
+use sim_cli::{RunOptions, run_scenario};
 
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir()

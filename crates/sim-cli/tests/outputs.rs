@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 use sim::registry;
 use sim::scenario::Scenario;
-use sim::{RunOptions, run_scenario};
+use sim_cli::{RunOptions, run_scenario};
 
 fn out_dir(test: &str) -> PathBuf {
     let d = Path::new(env!("CARGO_TARGET_TMPDIR"))

@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::SimError;
+use sim::SimError;
 use crate::output::atomic::write_atomic;
 use crate::output::timeseries::SeriesRecorder;
 

@@ -55,11 +55,11 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::SimError;
-use crate::metrics::{Metrics, MetricsRecorder};
-use crate::robot::AnyRobot;
-use crate::runner::{Pipeline, RunOutcome, RunStatus};
-use crate::scenario::Scenario;
+use sim::SimError;
+use sim::metrics::{Metrics, MetricsRecorder};
+use sim::robot::AnyRobot;
+use sim::runner::{Pipeline, RunOutcome, RunStatus};
+use sim::scenario::Scenario;
 use atomic::write_atomic;
 use figures::{FigureMeta, write_figures};
 use timeseries::{Columns, CsvRecorder, SeriesRecorder};
@@ -81,7 +81,7 @@ pub struct RunOptions {
     /// Write `index.html`. Default true.
     pub html: bool,
     /// Run the sampled loop's references and recording on a second thread
-    /// ([`Built::run_pipelined`](crate::scenario::Built::run_pipelined)); `None`:
+    /// ([`Built::run_pipelined`](sim::scenario::Built::run_pipelined)); `None`:
     /// one thread. Every output is the same either way, but for the wall
     /// times. Default: [`Pipeline::default`] when the machine offers two
     /// threads or more ([`std::thread::available_parallelism`]), else `None`

@@ -12,7 +12,8 @@ use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
 use sim::scenario::VariantName;
-use sim::{RunOptions, Scenario, SimError, registry, run_scenario};
+use sim::{Scenario, SimError, registry};
+use sim_cli::{RunOptions, run_scenario};
 
 /// Simulate neural-network adaptive control of robot manipulators.
 ///

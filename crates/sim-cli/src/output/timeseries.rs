@@ -10,9 +10,9 @@ use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-use crate::SimError;
+use sim::SimError;
 use crate::output::atomic::AtomicFile;
-use crate::record::{Recorder, SampleRecord};
+use sim::record::{Recorder, SampleRecord};
 
 /// The columns of a time-series row (see the [module docs](crate::output)).
 #[derive(Debug, Clone, PartialEq)]
