@@ -10,9 +10,9 @@ use std::path::PathBuf;
 
 use adaptive_ctrl::AdaptiveSummary;
 use criterion::{Criterion, criterion_group, criterion_main};
+use sim::{Recorder, SampleRecord, registry};
 use sim_cli::output::figures::{FigureMeta, write_figures};
 use sim_cli::output::timeseries::{Columns, CsvRecorder, SeriesRecorder};
-use sim::{Recorder, SampleRecord, registry};
 use sim_cli::{RunOptions, run_scenario};
 
 fn tmp(name: &str) -> PathBuf {

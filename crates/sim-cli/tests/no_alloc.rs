@@ -6,8 +6,8 @@
 use std::path::Path;
 
 use adaptive_ctrl::AdaptiveSummary;
-use sim_cli::output::timeseries::{Columns, CsvRecorder};
 use sim::{Recorder, SampleRecord};
+use sim_cli::output::timeseries::{Columns, CsvRecorder};
 
 use alloc_count::count_allocs;
 

@@ -20,12 +20,12 @@ pub mod integrate;
 pub mod metrics;
 pub mod plant;
 pub mod record;
+pub mod registry;
 pub mod rng;
 pub mod robot;
 pub mod runner;
-pub mod trajectory;
-pub mod registry;
 pub mod scenario;
+pub mod trajectory;
 
 pub use error::SimError;
 pub use record::{Recorder, SampleRecord};

@@ -3,7 +3,6 @@
 //! counts allocations made by this thread while the measured code runs; a
 //! deliberate allocation shows the counter works.
 
-
 use sim::record::NullRecorder;
 use sim::registry;
 use sim::runner::SampledLoop;

@@ -15,9 +15,9 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use sim::SimError;
 use crate::output::atomic::write_atomic;
 use crate::output::timeseries::SeriesRecorder;
+use sim::SimError;
 
 /// What the figures need to know besides the series.
 #[derive(Debug, Clone)]

@@ -55,13 +55,13 @@ use std::time::Instant;
 
 use serde::Serialize;
 
+use atomic::write_atomic;
+use figures::{FigureMeta, write_figures};
 use sim::SimError;
 use sim::metrics::{Metrics, MetricsRecorder};
 use sim::robot::AnyRobot;
 use sim::runner::{Pipeline, RunOutcome, RunStatus};
 use sim::scenario::Scenario;
-use atomic::write_atomic;
-use figures::{FigureMeta, write_figures};
 use timeseries::{Columns, CsvRecorder, SeriesRecorder};
 
 /// The crate version written into outputs.

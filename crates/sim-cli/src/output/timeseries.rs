@@ -10,8 +10,8 @@ use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-use sim::SimError;
 use crate::output::atomic::AtomicFile;
+use sim::SimError;
 use sim::record::{Recorder, SampleRecord};
 
 /// The columns of a time-series row (see the [module docs](crate::output)).
