@@ -1,0 +1,238 @@
+//! The sub-controllers of a scenario: the paper variants and explicit parts.
+
+use super::network::{make_basis, make_law};
+use super::*;
+
+/// The paper's joint groups for a robot (NN1 on gamma, psi; NN2 on z), or one
+/// group with every joint for other robots.
+fn paper_groups(robot: &RobotSpec) -> Vec<Vec<usize>> {
+    match robot {
+        RobotSpec::Cylindrical(_) => vec![vec![0, 1], vec![2]],
+        RobotSpec::TwoLink(_) => vec![vec![0, 1]],
+    }
+}
+
+/// The explicit sub-controllers of a paper variant for `robot`, with the
+/// gains of `docs/paper-scenario.md`.
+fn variant_parts(variant: VariantName, robot: &RobotSpec) -> Vec<(String, PartSpec)> {
+    let prefix = match variant {
+        VariantName::Nn | VariantName::NnPlain => "nn",
+        VariantName::Pd => "pd",
+        VariantName::PdSmc => "smc",
+    };
+    paper_groups(robot)
+        .into_iter()
+        .enumerate()
+        .map(|(i, joints)| {
+            let m = joints.len();
+            let network = match variant {
+                VariantName::Nn => Some(NetworkSpecToml::default()),
+                VariantName::NnPlain => Some(NetworkSpecToml {
+                    law: LawSpec::new(LawKind::Gradient, 0.109),
+                    ..NetworkSpecToml::default()
+                }),
+                VariantName::Pd | VariantName::PdSmc => None,
+            };
+            let sliding = match variant {
+                VariantName::Pd => None,
+                _ => Some(SlidingSpec::default()),
+            };
+            let part = PartSpec {
+                joints,
+                lambda: PerJoint::Each(vec![10.0; m]),
+                k: PerJoint::Each(vec![100.0; m]),
+                sliding,
+                network: network.map(resolve_network),
+            };
+            (format!("{prefix}{}", i + 1), part)
+        })
+        .collect()
+}
+
+pub(super) fn resolve_network(mut n: NetworkSpecToml) -> NetworkSpecToml {
+    let law = &mut n.law;
+    match law.kind {
+        LawKind::Gradient => {}
+        LawKind::EMod => {
+            law.delta.get_or_insert(LawSpec::DEFAULT_LEAKAGE);
+        }
+        LawKind::SigmaMod => {
+            law.sigma.get_or_insert(LawSpec::DEFAULT_LEAKAGE);
+        }
+    }
+    match &mut n.basis {
+        BasisSpec::Separable(b) if b.means.is_none() => {
+            b.lo.get_or_insert(-5.0);
+            b.hi.get_or_insert(5.0);
+            b.n_per_input.get_or_insert(11);
+            b.s.get_or_insert(3.0);
+        }
+        BasisSpec::Joint(b) if b.centers.is_none() => {
+            b.lo.get_or_insert(-5.0);
+            b.hi.get_or_insert(5.0);
+            b.n_per_input.get_or_insert(3);
+            b.s.get_or_insert(3.0);
+        }
+        _ => {}
+    }
+    n
+}
+
+/// The sub-controllers of a scenario: explicit ones, or the expansion of the
+/// variant (default `nn`).
+pub(super) fn parts_of(s: &Scenario) -> Result<Vec<(String, PartSpec)>, ScenarioError> {
+    match (&s.controller.variant, s.controller.parts.is_empty()) {
+        (Some(_), false) => Err(inconsistent(
+            "controller.variant",
+            "give either the variant shortcut or explicit sub-controllers, not both",
+        )),
+        (v, true) => Ok(variant_parts(v.unwrap_or_default(), &s.robot)),
+        (None, false) => Ok(s.controller.parts.clone()),
+    }
+}
+
+fn make_sliding(s: &SlidingSpec, path: &str) -> Result<SlidingGainLaw, ScenarioError> {
+    let eta_eps = positive(&format!("{path}.eta_eps"), s.eta_eps)?;
+    let sigma = non_negative(&format!("{path}.sigma"), s.sigma)?;
+    let eps_0 = non_negative(&format!("{path}.eps_0"), s.eps_0)?;
+    let eps_init = non_negative(&format!("{path}.eps_init"), s.eps_init)?;
+    let switch = match (s.switch, s.phi) {
+        (SwitchSpec::Sign, None) => SwitchFn::Sign,
+        (SwitchSpec::Sign, Some(_)) => {
+            return Err(inconsistent(
+                &format!("{path}.phi"),
+                "a boundary layer is only used by switch = \"sat\" or \"tanh\"",
+            ));
+        }
+        (SwitchSpec::Sat | SwitchSpec::Tanh, None) => {
+            return Err(inconsistent(
+                &format!("{path}.phi"),
+                "switch = \"sat\" or \"tanh\" needs the boundary-layer width phi",
+            ));
+        }
+        (SwitchSpec::Sat, Some(phi)) => SwitchFn::Sat {
+            phi: positive(&format!("{path}.phi"), phi)?,
+        },
+        (SwitchSpec::Tanh, Some(phi)) => SwitchFn::Tanh {
+            phi: positive(&format!("{path}.phi"), phi)?,
+        },
+    };
+    SlidingGainLaw::new(eta_eps, sigma, eps_0, switch)
+        .and_then(|l| l.with_eps_init(eps_init))
+        .map_err(|e| rejected(path, e))
+}
+
+/// The validated gains of one part: `(name, path, spec, k)`.
+pub(super) struct PartGains {
+    pub(super) path: String,
+    pub(super) k_spec: PerJoint,
+    pub(super) k: Vec<f64>,
+    /// The joint of each gain.
+    pub(super) joints: Vec<usize>,
+}
+
+pub(super) fn make_controller(
+    s: &Scenario,
+    parts: &[(String, PartSpec)],
+) -> Result<(ScenarioController, Vec<String>, Vec<PartGains>), ScenarioError> {
+    let dof = s.robot.dof();
+    if parts.is_empty() {
+        return Err(inconsistent(
+            "controller",
+            "needs at least one sub-controller",
+        ));
+    }
+    let mut owner: Vec<Option<&str>> = vec![None; dof];
+    let mut built = Vec::with_capacity(parts.len());
+    let mut gains = Vec::with_capacity(parts.len());
+    let joint_names = joint_names(&s.robot);
+    for (name, p) in parts {
+        let path = format!("controller.{name}");
+        if p.joints.is_empty() {
+            return Err(inconsistent(
+                &format!("{path}.joints"),
+                "needs at least one joint",
+            ));
+        }
+        for (i, &j) in p.joints.iter().enumerate() {
+            if j >= dof {
+                return Err(ScenarioError::InvalidCount {
+                    field: format!("{path}.joints[{i}]"),
+                    value: j as u64,
+                    reason: format!("the robot has joints 0..={}", dof - 1),
+                });
+            }
+            if let Some(other) = owner[j] {
+                return Err(inconsistent(
+                    &format!("{path}.joints[{i}]"),
+                    format!(
+                        "joint {j} ({}) is already driven by controller.{other}",
+                        joint_names[j]
+                    ),
+                ));
+            }
+            owner[j] = Some(name);
+        }
+        let m = p.joints.len();
+        let lambda = per_joint(&format!("{path}.lambda"), &p.lambda, m, positive)?;
+        let k = per_joint(&format!("{path}.k"), &p.k, m, positive)?;
+        let sliding = p
+            .sliding
+            .as_ref()
+            .map(|sl| make_sliding(sl, &format!("{path}.sliding")))
+            .transpose()?;
+        let network = match &p.network {
+            None => None,
+            Some(n) => {
+                let npath = format!("{path}.network");
+                let input = match n.input {
+                    NetworkInputSpec::Paper => NetworkInput::Paper,
+                };
+                let n_inputs = input.n_inputs(m);
+                let basis = make_basis(&n.basis, n_inputs, &format!("{npath}.basis"))?;
+                let n_basis = rbf_net::Basis::n_basis(&basis);
+                let law = make_law(&n.law, n_basis, &format!("{npath}.law"))?;
+                let theta_init = finite(&format!("{npath}.theta_init"), n.theta_init)?;
+                Some(NetworkSpec {
+                    basis,
+                    law,
+                    input,
+                    theta_init,
+                })
+            }
+        };
+        let part = NnAdaptive::new(dof, p.joints.clone(), lambda, k.clone(), sliding, network)
+            .map_err(|e| rejected(&path, e))?;
+        built.push(part);
+        gains.push(PartGains {
+            path: format!("{path}.k"),
+            k_spec: p.k.clone(),
+            k,
+            joints: p.joints.clone(),
+        });
+    }
+    if let Some(j) = owner.iter().position(Option::is_none) {
+        return Err(inconsistent(
+            "controller",
+            format!(
+                "joint {j} ({}) is driven by no sub-controller",
+                joint_names[j]
+            ),
+        ));
+    }
+    let controller = Decentralized::new(dof, built).map_err(|e| rejected("controller", e))?;
+    let mut names = Vec::with_capacity(controller.n_summaries());
+    for (i, (name, _)) in parts.iter().enumerate() {
+        for _ in controller.part_summary_range(i) {
+            names.push(name.clone());
+        }
+    }
+    Ok((controller, names, gains))
+}
+
+fn joint_names(robot: &RobotSpec) -> &'static [&'static str] {
+    match robot {
+        RobotSpec::Cylindrical(_) => &["gamma", "psi", "z"],
+        RobotSpec::TwoLink(_) => &["q1", "q2"],
+    }
+}

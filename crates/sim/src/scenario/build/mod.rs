@@ -1,0 +1,337 @@
+//! From a [`Scenario`] to the core objects: resolution of defaults and
+//! validation of every value before any step.
+
+mod controller;
+mod network;
+mod plant;
+mod robot;
+mod trajectory;
+
+use controller::{make_controller, parts_of, resolve_network};
+use plant::{m_min_diag, make_noise, make_plant};
+use robot::make_robot;
+use trajectory::{check_reference, make_trajectory};
+
+use adaptive_ctrl::{
+    Controller, Decentralized, NetworkInput, NetworkSpec, NnAdaptive, SlidingGainLaw, SwitchFn,
+};
+use rbf_net::{
+    AnyBasis, AnyLaw, DeadZone, GradientLaw, JointGaussian, Leakage, LearningRate, Projection,
+    SeparableGaussian,
+};
+use robot_model::{CylindricalParams, CylindricalRobot, ModelError, RobotDynamics};
+
+use super::validate::{
+    check_len, count, each, finite, inconsistent, invalid, non_negative, per_joint, positive,
+    sample_count,
+};
+use super::*;
+use crate::SimError;
+use crate::plant::{Disturbance, Friction, Noise, PayloadChange, Plant, PlantEffects};
+use crate::robot::AnyRobot;
+use crate::runner::LoopConfig;
+use crate::trajectory::{
+    AnyTrajectory, JointSinusoids, MinimumJerk, SinusoidTerm, SumOfSinusoids, TaskSpacePath,
+    Trajectory, Wave, paper_path,
+};
+
+/// The controller type every scenario builds: decentralized sub-controllers
+/// with run-time chosen basis and law.
+pub type ScenarioController = Decentralized<NnAdaptive<AnyBasis, AnyLaw>>;
+
+/// Which loop a run uses (alias of the file's [`RunnerSpec`]).
+pub type RunnerKind = RunnerSpec;
+
+/// A validated scenario: everything the runner needs, built.
+pub struct Built {
+    /// The scenario's name (output folder).
+    pub name: String,
+    /// The plant (robot plus effects).
+    pub plant: Plant<AnyRobot>,
+    /// The reference.
+    pub trajectory: AnyTrajectory,
+    /// The controller.
+    pub controller: ScenarioController,
+    /// Name of each sub-controller, in the order of the controller's
+    /// summaries (`eps_hat_<name>`, `theta_norm_<name>` columns).
+    pub part_names: Vec<String>,
+    /// Measurement noise, if any.
+    pub noise: Option<Noise>,
+    /// Initial joint positions.
+    pub q0: Vec<f64>,
+    /// Initial joint velocities.
+    pub qd0: Vec<f64>,
+    /// Timing of the loop.
+    pub loop_cfg: LoopConfig,
+    /// Sampled or continuous loop.
+    pub runner: RunnerKind,
+    /// Time-series row every this many samples (plus the last).
+    pub log_every: u64,
+    /// First sample of the last-window metrics, `N - round(window / Ts)`
+    /// (0 if the window is longer than the run).
+    pub window_start_k: u64,
+}
+
+impl Built {
+    /// Run the scenario's loop (sampled or continuous), handing every sample
+    /// to `recorder`.
+    pub fn run<Rec: crate::Recorder>(
+        &mut self,
+        recorder: &mut Rec,
+    ) -> Result<crate::runner::RunOutcome, SimError> {
+        match self.runner {
+            RunnerSpec::Sampled => self.sampled_loop()?.run(recorder),
+            RunnerSpec::Continuous => crate::runner::run_continuous(
+                &self.plant,
+                &mut self.controller,
+                &self.trajectory,
+                self.noise.as_ref(),
+                &self.q0,
+                &self.qd0,
+                &self.loop_cfg,
+                recorder,
+            ),
+        }
+    }
+
+    /// [`run`](Self::run), with the sampled loop's references and recording
+    /// on a worker thread ([`SampledLoop::run_pipelined`](crate::runner::SampledLoop::run_pipelined):
+    /// the same records, outcome and errors). The continuous loop evaluates
+    /// the reference inside the integrator's stages and runs on the calling
+    /// thread alone.
+    pub fn run_pipelined<Rec: crate::Recorder + Send>(
+        &mut self,
+        recorder: &mut Rec,
+        pipeline: &crate::runner::Pipeline,
+    ) -> Result<crate::runner::RunOutcome, SimError> {
+        match self.runner {
+            RunnerSpec::Sampled => self.sampled_loop()?.run_pipelined(recorder, pipeline),
+            RunnerSpec::Continuous => self.run(recorder),
+        }
+    }
+
+    /// The scenario's sampled-data loop, at its start.
+    fn sampled_loop(
+        &mut self,
+    ) -> Result<crate::runner::SampledLoop<'_, AnyRobot, ScenarioController, AnyTrajectory>, SimError>
+    {
+        crate::runner::SampledLoop::new(
+            &self.plant,
+            &mut self.controller,
+            &self.trajectory,
+            self.noise.as_ref(),
+            &self.q0,
+            &self.qd0,
+            &self.loop_cfg,
+        )
+    }
+
+    /// Number of samples `N`.
+    pub fn n_samples(&self) -> u64 {
+        self.loop_cfg.n_samples
+    }
+}
+
+impl std::fmt::Debug for Built {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Built")
+            .field("name", &self.name)
+            .field("part_names", &self.part_names)
+            .field("q0", &self.q0)
+            .field("qd0", &self.qd0)
+            .field("loop_cfg", &self.loop_cfg)
+            .field("runner", &self.runner)
+            .field("log_every", &self.log_every)
+            .field("window_start_k", &self.window_start_k)
+            .finish_non_exhaustive()
+    }
+}
+
+fn rejected(field: &str, e: impl std::fmt::Display) -> ScenarioError {
+    ScenarioError::Rejected {
+        field: field.to_string(),
+        message: e.to_string(),
+    }
+}
+
+/// The paper's initial state for the cylindrical robot.
+const PAPER_Q0: [f64; 3] = [0.3, 0.7, 0.1];
+
+fn default_q0(s: &Scenario) -> Result<Vec<f64>, ScenarioError> {
+    match (&s.robot, &s.trajectory) {
+        (RobotSpec::Cylindrical(_), _) => Ok(PAPER_Q0.to_vec()),
+        _ => {
+            let traj = make_trajectory(s)?;
+            let (dof, task) = (traj.dof(), traj.task_dim());
+            let (mut q, mut qd, mut qdd, mut p) = (
+                vec![0.0; dof],
+                vec![0.0; dof],
+                vec![0.0; dof],
+                vec![0.0; task],
+            );
+            traj.sample(0.0, &mut q, &mut qd, &mut qdd, &mut p)
+                .map_err(|e| ScenarioError::BadReference {
+                    field: "trajectory".into(),
+                    t: 0.0,
+                    reason: e.to_string(),
+                })?;
+            Ok(q)
+        }
+    }
+}
+
+pub(super) fn resolve(s: &Scenario) -> Result<Scenario, ScenarioError> {
+    let mut r = s.clone();
+    if let RobotSpec::Cylindrical(c) = &mut r.robot {
+        let d = CylindricalParams::paper();
+        c.min_radius.get_or_insert(d.min_radius);
+        c.reach_max.get_or_insert(d.reach_max);
+    }
+    if let Some(PayloadSpec {
+        robot: Some(RobotSpec::Cylindrical(c)),
+        ..
+    }) = &mut r.plant.payload
+    {
+        let d = CylindricalParams::paper();
+        c.min_radius.get_or_insert(d.min_radius);
+        c.reach_max.get_or_insert(d.reach_max);
+    }
+    if let RobotSpec::TwoLink(t) = &mut r.robot {
+        t.min_abs_sin_q2
+            .get_or_insert(robot_model::TwoLinkParams::default().min_abs_sin_q2);
+    }
+    let parts = parts_of(s)?;
+    r.controller = ControllerSpec {
+        variant: None,
+        parts: parts
+            .into_iter()
+            .map(|(n, mut p)| {
+                p.network = p.network.map(resolve_network);
+                (n, p)
+            })
+            .collect(),
+    };
+    r.controller.sort_parts();
+    if r.q0.is_none() {
+        r.q0 = Some(default_q0(s)?);
+    }
+    if r.qd0.is_none() {
+        r.qd0 = Some(vec![0.0; s.robot.dof()]);
+    }
+    Ok(r)
+}
+
+/// A name must be usable as one folder name: `[A-Za-z0-9_.-]`, not starting
+/// with `.`, at most 100 characters.
+fn check_name(name: &str) -> Result<(), ScenarioError> {
+    let ok = !name.is_empty()
+        && name.len() <= 100
+        && !name.starts_with('.')
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'));
+    if ok {
+        Ok(())
+    } else {
+        Err(inconsistent(
+            "name",
+            format!(
+                "`{name}` is not a valid scenario name (letters, digits, `_`, `-`, `.`; not starting with `.`)"
+            ),
+        ))
+    }
+}
+
+pub(super) fn build(s: &Scenario) -> Result<Built, ScenarioError> {
+    check_name(s.display_name())?;
+    // Discretization first: every later check may need N.
+    let sim = &s.sim;
+    let ts = positive("sim.ts", sim.ts)?;
+    let duration = positive("sim.duration", sim.duration)?;
+    let substeps = count("sim.substeps", sim.substeps as u64, 1, MAX_SUBSTEPS as u64)? as usize;
+    let log_every = count("sim.log_every", sim.log_every, 1, u64::MAX)?;
+    let window = positive("sim.window", sim.window)?;
+    let divergence_limit = positive("sim.divergence_limit", sim.divergence_limit)?;
+    if divergence_limit > MAX_DIVERGENCE_LIMIT {
+        return Err(invalid(
+            "sim.divergence_limit",
+            divergence_limit,
+            "must be <= 1e100 so that sums of squares over a run stay finite",
+        ));
+    }
+    let n_samples = sample_count(duration, ts)?;
+    if (window / ts).round() < 1.0 {
+        return Err(invalid(
+            "sim.window",
+            window,
+            "must cover at least one sample of sim.ts",
+        ));
+    }
+    let window_start_k = crate::metrics::window_start_k(n_samples, ts, window);
+
+    let dof = s.robot.dof();
+    let robot = make_robot(&s.robot, "robot")?;
+    let trajectory = make_trajectory(s)?;
+    let plant = make_plant(s, robot)?;
+    let parts = parts_of(s)?;
+    let (controller, part_names, gains) = make_controller(s, &parts)?;
+    let noise = make_noise(s)?;
+
+    let q0 = match &s.q0 {
+        Some(q) => q.clone(),
+        None => default_q0(s)?,
+    };
+    check_len("q0", dof, q0.len())?;
+    each("q0", &q0, finite)?;
+    let qd0 = s.qd0.clone().unwrap_or_else(|| vec![0.0; dof]);
+    check_len("qd0", dof, qd0.len())?;
+    each("qd0", &qd0, finite)?;
+
+    // The sampled-data stability bound Ts K_i / M_min,i < 2, per joint.
+    if sim.runner == RunnerSpec::Sampled && !sim.allow_unstable_sampling {
+        let m_min_diag = m_min_diag(&plant);
+        for g in &gains {
+            for (i, (&k, &joint)) in g.k.iter().zip(&g.joints).enumerate() {
+                let m_min = m_min_diag[joint];
+                let ratio = ts * k / m_min;
+                if ratio >= 2.0 || ratio.is_nan() {
+                    return Err(ScenarioError::UnstableSampling {
+                        field: g.k_spec.entry_path(&g.path, i),
+                        joint,
+                        k,
+                        ts,
+                        m_min,
+                        ratio,
+                        max_ts: 2.0 * m_min / k,
+                        max_k: 2.0 * m_min / ts,
+                    });
+                }
+            }
+        }
+    }
+
+    check_reference(s, &trajectory, n_samples)?;
+
+    let loop_cfg = LoopConfig {
+        ts,
+        substeps,
+        n_samples,
+        integrator: sim.integrator,
+        divergence_limit,
+    };
+    loop_cfg.validate().map_err(|e| rejected("sim", e))?;
+    Ok(Built {
+        name: s.display_name().to_string(),
+        plant,
+        trajectory,
+        controller,
+        part_names,
+        noise,
+        q0,
+        qd0,
+        loop_cfg,
+        runner: sim.runner,
+        log_every,
+        window_start_k,
+    })
+}
