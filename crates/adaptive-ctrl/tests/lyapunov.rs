@@ -204,7 +204,7 @@ impl<C: adaptive_ctrl::JointController> Loop<C> {
         let (mp, mm) = (self.mass(&qp), self.mass(&qm));
         let mut h = [0.0; N];
         let mut g = [0.0; N];
-        self.robot.coriolis(q, qd, &mut h);
+        self.robot.h(q, qd, &mut h);
         self.robot.gravity(q, &mut g);
         // R = M(-qdd_d + Lambda edot) - h - G.
         let mut r = [0.0; N];

@@ -28,7 +28,7 @@ fn cylinder(c: &mut Criterion) {
         b.iter(|| robot.coriolis_matrix(black_box(&q), black_box(&qd), m.as_mut()))
     });
     c.bench_function("cylinder/coriolis", |b| {
-        b.iter(|| robot.coriolis(black_box(&q), black_box(&qd), &mut out))
+        b.iter(|| robot.h(black_box(&q), black_box(&qd), &mut out))
     });
     c.bench_function("cylinder/gravity", |b| {
         b.iter(|| robot.gravity(black_box(&q), &mut out))

@@ -30,7 +30,7 @@
 //! generic Cholesky path.
 
 use crate::error::{all_finite, check_len, finite, non_negative, positive};
-use crate::{DynamicsWorkspace, Kinematics, ModelError, RobotDynamics};
+use crate::{DynamicsWorkspace, Joint, Kinematics, ModelError, RobotDynamics};
 use faer::MatMut;
 
 /// Physical parameters of the cylindrical robot (SI units).
@@ -230,10 +230,19 @@ fn write3(out: &mut MatMut<'_, f64>, a: [[f64; 3]; 3]) {
     }
 }
 
+/// The joints in state order.
+static JOINTS: [Joint; 3] = [
+    Joint::prismatic("gamma"),
+    Joint::revolute("psi"),
+    Joint::prismatic("z"),
+];
+
+/// The task-space axes (Cartesian position of the end point).
+const AXES: [&str; 3] = ["x", "y", "z"];
+
 impl RobotDynamics for CylindricalRobot {
-    #[inline]
-    fn dof(&self) -> usize {
-        3
+    fn joints(&self) -> &[Joint] {
+        &JOINTS
     }
 
     #[inline]
@@ -265,7 +274,7 @@ impl RobotDynamics for CylindricalRobot {
     }
 
     #[inline]
-    fn coriolis(&self, q: &[f64], qd: &[f64], out: &mut [f64]) {
+    fn h(&self, q: &[f64], qd: &[f64], out: &mut [f64]) {
         debug_assert_eq!(q.len(), 3);
         debug_assert_eq!(qd.len(), 3);
         debug_assert_eq!(out.len(), 3);
@@ -352,7 +361,7 @@ impl RobotDynamics for CylindricalRobot {
         debug_assert_eq!(qdd.len(), 3);
         debug_assert_eq!(u_out.len(), 3);
         let m_r = self.params.m_r;
-        self.coriolis(q, qd, u_out);
+        self.h(q, qd, u_out);
         u_out[0] += m_r * qdd[0];
         u_out[1] += self.inertia(q[0]) * qdd[1];
         u_out[2] = m_r * qdd[2] + m_r * self.params.g;
@@ -365,9 +374,8 @@ impl Kinematics for CylindricalRobot {
         3
     }
 
-    #[inline]
-    fn task_dim(&self) -> usize {
-        3
+    fn axis_names(&self) -> &[&'static str] {
+        &AXES
     }
 
     #[inline]

@@ -13,7 +13,9 @@
 use crate::ModelError;
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt;
-use faer::{Mat, MatMut, Par};
+use faer::{Mat, MatMut, MatRef, Par};
+
+use crate::Joint;
 
 /// Scratch space for generic forward and inverse dynamics of a robot with
 /// `dof` joints: the mass matrix, its Cholesky factor and two vectors. Sized
@@ -92,16 +94,34 @@ impl core::fmt::Debug for DynamicsWorkspace {
 /// All vectors are slices of length [`dof`](Self::dof); matrices are
 /// `dof x dof` faer views. Implementations must not allocate in any method.
 /// Callers guarantee lengths (debug-asserted).
+///
+/// A robot must give its [joints](Self::joints), `M`, the Christoffel
+/// matrix `C`, `G`, the potential energy and bounds on `M`; the vector
+/// `h = C qd`, the kinetic energy and forward and inverse dynamics have
+/// default bodies built from those (robots with closed forms override them).
 pub trait RobotDynamics {
-    /// Number of joints `n`.
-    fn dof(&self) -> usize;
+    /// The joints in state order: names, kinds and so units.
+    fn joints(&self) -> &[Joint];
+    /// Number of joints `n` (default: the length of [`joints`](Self::joints)).
+    fn dof(&self) -> usize {
+        self.joints().len()
+    }
     /// Mass (inertia) matrix `M(q)`, symmetric positive definite.
     fn mass_matrix(&self, q: &[f64], out: MatMut<'_, f64>);
     /// Coriolis/centrifugal matrix `C(q, qd)` in the Christoffel form, so that
     /// `Mdot - 2C` is skew-symmetric (paper Prop. II).
     fn coriolis_matrix(&self, q: &[f64], qd: &[f64], out: MatMut<'_, f64>);
     /// Coriolis/centrifugal vector `h(q, qd) = C(q, qd) qd`.
-    fn coriolis(&self, q: &[f64], qd: &[f64], out: &mut [f64]);
+    ///
+    /// Default: the product with [`coriolis_matrix`](Self::coriolis_matrix),
+    /// built in a stack buffer for up to [`STACK_DOF`] joints (larger robots
+    /// get a heap buffer per call: override `h` for them).
+    fn h(&self, q: &[f64], qd: &[f64], out: &mut [f64]) {
+        with_square(self.dof(), |mut c| {
+            self.coriolis_matrix(q, qd, c.as_mut());
+            mat_vec(c.as_ref(), qd, out);
+        })
+    }
     /// Gravity vector `G(q)` (generalized forces).
     fn gravity(&self, q: &[f64], out: &mut [f64]);
     /// Friction `F(q, qd)` modelled by the robot itself (zero by default; the
@@ -111,7 +131,21 @@ pub trait RobotDynamics {
         out.fill(0.0);
     }
     /// Kinetic energy `T = 1/2 qd^T M(q) qd` (J).
-    fn kinetic_energy(&self, q: &[f64], qd: &[f64]) -> f64;
+    ///
+    /// Default: from [`mass_matrix`](Self::mass_matrix), in a stack buffer
+    /// for up to [`STACK_DOF`] joints (as [`h`](Self::h)).
+    fn kinetic_energy(&self, q: &[f64], qd: &[f64]) -> f64 {
+        with_square(self.dof(), |mut m| {
+            self.mass_matrix(q, m.as_mut());
+            let mut t = 0.0;
+            for (i, &a) in qd.iter().enumerate() {
+                for (j, &b) in qd.iter().enumerate() {
+                    t += a * m[(i, j)] * b;
+                }
+            }
+            0.5 * t
+        })
+    }
     /// Potential energy `V(q)` with `G = dV/dq` (J).
     fn potential_energy(&self, q: &[f64]) -> f64;
     /// Documented bounds `(M_m, M_M)` on the eigenvalues of `M(q)` over all
@@ -161,6 +195,31 @@ pub trait RobotDynamics {
     }
 }
 
+/// Largest number of joints for which the default [`RobotDynamics::h`] and
+/// [`RobotDynamics::kinetic_energy`] build their matrix on the stack.
+pub const STACK_DOF: usize = 12;
+
+/// Run `f` on an `n x n` scratch matrix: on the stack up to [`STACK_DOF`].
+fn with_square<T>(n: usize, f: impl FnOnce(MatMut<'_, f64>) -> T) -> T {
+    if n <= STACK_DOF {
+        let mut buf = [0.0; STACK_DOF * STACK_DOF];
+        f(MatMut::from_column_major_slice_mut(&mut buf[..n * n], n, n))
+    } else {
+        f(Mat::<f64>::zeros(n, n).as_mut())
+    }
+}
+
+/// `out = a x`.
+fn mat_vec(a: MatRef<'_, f64>, x: &[f64], out: &mut [f64]) {
+    for (i, o) in out.iter_mut().enumerate() {
+        let mut acc = 0.0;
+        for (j, &xj) in x.iter().enumerate() {
+            acc += a[(i, j)] * xj;
+        }
+        *o = acc;
+    }
+}
+
 /// Debug-asserts that every slice has length `n`.
 #[inline]
 fn debug_check_lengths(n: usize, a: &[f64], b: &[f64], c: &[f64], out: &[f64]) {
@@ -196,7 +255,7 @@ pub fn forward_dynamics_cholesky<R: RobotDynamics + ?Sized>(
         return;
     }
     robot.mass_matrix(q, ws.mass.as_mut());
-    robot.coriolis(q, qd, &mut ws.tmp);
+    robot.h(q, qd, &mut ws.tmp);
     for (i, (&ui, &hi)) in u.iter().zip(&ws.tmp).enumerate() {
         ws.rhs[(i, 0)] = ui - hi;
     }
@@ -256,7 +315,7 @@ pub fn inverse_dynamics_generic<R: RobotDynamics + ?Sized>(
         }
         *out = acc;
     }
-    robot.coriolis(q, qd, &mut ws.tmp);
+    robot.h(q, qd, &mut ws.tmp);
     for (out, t) in u_out.iter_mut().zip(&ws.tmp) {
         *out += t;
     }

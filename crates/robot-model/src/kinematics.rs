@@ -9,8 +9,13 @@ use faer::MatMut;
 pub trait Kinematics {
     /// Number of joints.
     fn dof(&self) -> usize;
-    /// Dimension of the task-space point `p`.
-    fn task_dim(&self) -> usize;
+    /// Names of the task-space coordinates in order, e.g. `["x", "y", "z"]`.
+    fn axis_names(&self) -> &[&'static str];
+    /// Dimension of the task-space point `p` (default: the number of
+    /// [`axis_names`](Self::axis_names)).
+    fn task_dim(&self) -> usize {
+        self.axis_names().len()
+    }
     /// Forward kinematics `p = f(q)`.
     fn forward_kinematics(&self, q: &[f64], p_out: &mut [f64]);
     /// Task Jacobian `J(q) = df/dq` (`task_dim x dof`).

@@ -27,13 +27,16 @@
 mod cylindrical;
 mod dynamics;
 mod error;
+mod joint;
 mod kinematics;
 mod two_link;
 
 pub use cylindrical::{CylindricalParams, CylindricalRobot};
 pub use dynamics::{
-    DynamicsWorkspace, RobotDynamics, forward_dynamics_cholesky, inverse_dynamics_generic,
+    DynamicsWorkspace, RobotDynamics, STACK_DOF, forward_dynamics_cholesky,
+    inverse_dynamics_generic,
 };
 pub use error::ModelError;
+pub use joint::{Joint, JointKind};
 pub use kinematics::Kinematics;
 pub use two_link::{Elbow, LinkMassModel, TwoLinkParams, TwoLinkPlanar};

@@ -26,7 +26,7 @@
 //! `p = (l_1 c1 + l_2 c12, l_1 s1 + l_2 s12)`.
 
 use crate::error::{all_finite, check_len, finite, positive};
-use crate::{Kinematics, ModelError, RobotDynamics};
+use crate::{Joint, Kinematics, ModelError, RobotDynamics};
 use faer::MatMut;
 
 /// Where the mass of each link sits.
@@ -233,10 +233,15 @@ impl TwoLinkPlanar {
     }
 }
 
+/// The joints in state order.
+static JOINTS: [Joint; 2] = [Joint::revolute("q1"), Joint::revolute("q2")];
+
+/// The task-space axes (Cartesian position of the end point).
+const AXES: [&str; 2] = ["x", "y"];
+
 impl RobotDynamics for TwoLinkPlanar {
-    #[inline]
-    fn dof(&self) -> usize {
-        2
+    fn joints(&self) -> &[Joint] {
+        &JOINTS
     }
 
     #[inline]
@@ -263,7 +268,7 @@ impl RobotDynamics for TwoLinkPlanar {
 
     /// `h = [-beta s2 (2 q1d q2d + q2d^2), beta s2 q1d^2]`.
     #[inline]
-    fn coriolis(&self, q: &[f64], qd: &[f64], out: &mut [f64]) {
+    fn h(&self, q: &[f64], qd: &[f64], out: &mut [f64]) {
         debug_assert_eq!(q.len(), 2);
         debug_assert_eq!(qd.len(), 2);
         debug_assert_eq!(out.len(), 2);
@@ -319,9 +324,8 @@ impl Kinematics for TwoLinkPlanar {
         2
     }
 
-    #[inline]
-    fn task_dim(&self) -> usize {
-        2
+    fn axis_names(&self) -> &[&'static str] {
+        &AXES
     }
 
     #[inline]

@@ -67,7 +67,7 @@ fn coriolis_and_gravity_at_a_hand_point() {
     let q = [0.3, 0.7, 0.1];
     let qd = [1.0, 2.0, -0.4];
     let mut h = [9.0; 3];
-    robot.coriolis(&q, &qd, &mut h);
+    robot.h(&q, &qd, &mut h);
     assert!(
         close(h[0], -0.2, 1e-14) && close(h[1], 0.2, 1e-14) && h[2] == 0.0,
         "{h:?}"

@@ -14,14 +14,14 @@ use common::*;
 use faer::MatMut;
 use proptest::prelude::*;
 use robot_model::{
-    DynamicsWorkspace, ModelError, RobotDynamics, forward_dynamics_cholesky,
+    DynamicsWorkspace, Joint, ModelError, RobotDynamics, forward_dynamics_cholesky,
     inverse_dynamics_generic,
 };
 
 fn scale<R: RobotDynamics>(robot: &R, q: &[f64], qd: &[f64], qdd: &[f64]) -> f64 {
     let n = robot.dof();
     let (mut h, mut g) = (vec![0.0; n], vec![0.0; n]);
-    robot.coriolis(q, qd, &mut h);
+    robot.h(q, qd, &mut h);
     robot.gravity(q, &mut g);
     norm_inf(qdd) + (norm_inf(&h) + norm_inf(&g)) / robot.mass_bounds().0
 }
@@ -97,9 +97,11 @@ proptest! {
 /// A 2-joint "robot" whose mass matrix is indefinite (a broken model).
 struct Indefinite;
 
+static INDEFINITE_JOINTS: [Joint; 2] = [Joint::revolute("a"), Joint::revolute("b")];
+
 impl RobotDynamics for Indefinite {
-    fn dof(&self) -> usize {
-        2
+    fn joints(&self) -> &[Joint] {
+        &INDEFINITE_JOINTS
     }
     fn mass_matrix(&self, _q: &[f64], mut out: MatMut<'_, f64>) {
         out[(0, 0)] = 1.0;
@@ -110,14 +112,8 @@ impl RobotDynamics for Indefinite {
     fn coriolis_matrix(&self, _q: &[f64], _qd: &[f64], mut out: MatMut<'_, f64>) {
         out.fill(0.0);
     }
-    fn coriolis(&self, _q: &[f64], _qd: &[f64], out: &mut [f64]) {
-        out.fill(0.0);
-    }
     fn gravity(&self, _q: &[f64], out: &mut [f64]) {
         out.fill(0.0);
-    }
-    fn kinetic_energy(&self, _q: &[f64], _qd: &[f64]) -> f64 {
-        0.0
     }
     fn potential_energy(&self, _q: &[f64]) -> f64 {
         0.0

@@ -70,7 +70,7 @@ fn tau_model<R: RobotDynamics>(robot: &R, q: &[f64], qd: &[f64], qdd: &[f64]) ->
     let n = robot.dof();
     let m = mass(robot, q);
     let (mut h, mut g) = (vec![0.0; n], vec![0.0; n]);
-    robot.coriolis(q, qd, &mut h);
+    robot.h(q, qd, &mut h);
     robot.gravity(q, &mut g);
     (0..n)
         .map(|i| (0..n).map(|j| m[(i, j)] * qdd[j]).sum::<f64>() + h[i] + g[i])

@@ -93,7 +93,7 @@ fn check_prop_two<R: RobotDynamics>(robot: &R, q: &[f64], qd: &[f64]) -> Result<
     }
     // C qd = h.
     let mut h = vec![0.0; n];
-    robot.coriolis(q, qd, &mut h);
+    robot.h(q, qd, &mut h);
     for i in 0..n {
         let cqd: f64 = (0..n).map(|j| c[(i, j)] * qd[j]).sum();
         let scale: f64 = (0..n).map(|j| (c[(i, j)] * qd[j]).abs()).sum();

@@ -38,7 +38,7 @@ fn exercise_dynamics<R: RobotDynamics>(robot: &R, q: &[f64], qd: &[f64], u: &[f6
         for _ in 0..10 {
             robot.mass_matrix(q, m.as_mut());
             robot.coriolis_matrix(q, qd, c.as_mut());
-            robot.coriolis(q, qd, a);
+            robot.h(q, qd, a);
             robot.gravity(q, a);
             robot.friction(q, qd, a);
             std::hint::black_box(robot.kinetic_energy(q, qd) + robot.potential_energy(q));

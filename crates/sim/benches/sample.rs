@@ -12,13 +12,13 @@ use std::hint::black_box;
 use adaptive_ctrl::paper::{PaperVariant, controller, controller_static};
 use adaptive_ctrl::{Controller, Measurement, Reference, Sample};
 use criterion::{Criterion, criterion_group, criterion_main};
-use robot_model::{CylindricalParams, CylindricalRobot};
+use robot_model::{CylindricalParams, CylindricalRobot, Kinematics, RobotDynamics};
 use sim::integrate::{Integrator, Rk4};
 use sim::metrics::MetricsRecorder;
 use sim::plant::{Plant, PlantOde};
 use sim::record::NullRecorder;
 use sim::robot::AnyRobot;
-use sim::runner::{LoopConfig, Pipeline, SampledLoop, StepResult, run_sampled};
+use sim::runner::{LoopConfig, Pipeline, SampledLoop, Setup, StepResult, TaskSpace, run_sampled};
 use sim::trajectory::{AnyTrajectory, Trajectory, paper_path};
 
 const Q0: [f64; 3] = [0.3, 0.7, 0.1];
@@ -35,6 +35,15 @@ fn setup() -> (Plant<AnyRobot>, AnyTrajectory) {
     )
 }
 
+/// The paper run's setup: from `Q0` at rest, recording the task space.
+fn at_rest<'a, R: RobotDynamics + Kinematics, T: Trajectory>(
+    plant: &'a Plant<R>,
+    path: &'a T,
+) -> Setup<'a, R, T> {
+    Setup::new(plant, path, &Q0, &[0.0; 3])
+        .with_task_space(TaskSpace::forward_kinematics(plant.robot()))
+}
+
 /// A long run so that `step` never reaches the end while criterion iterates.
 fn endless() -> LoopConfig {
     LoopConfig {
@@ -48,7 +57,7 @@ fn one_sample(c: &mut Criterion) {
     let cfg = endless();
     let mut ctrl = controller(PaperVariant::Nn).unwrap();
     let mut rec = MetricsRecorder::with_window(3, 3, cfg.n_samples, cfg.ts, 10.0);
-    let mut lp = SampledLoop::new(&plant, &mut ctrl, &path, None, &Q0, &[0.0; 3], &cfg).unwrap();
+    let mut lp = SampledLoop::new(&at_rest(&plant, &path), &mut ctrl, &cfg).unwrap();
     c.bench_function("sample/paper_nn_metrics", |b| {
         b.iter(|| assert_eq!(lp.step(black_box(&mut rec)).unwrap(), StepResult::Sampled))
     });
@@ -56,8 +65,7 @@ fn one_sample(c: &mut Criterion) {
     // The same, without the per-sample summaries the metrics do not use.
     let mut ctrl_q = controller(PaperVariant::Nn).unwrap();
     let mut rec_q = MetricsRecorder::with_window(3, 3, cfg.n_samples, cfg.ts, 10.0);
-    let mut lp_q =
-        SampledLoop::new(&plant, &mut ctrl_q, &path, None, &Q0, &[0.0; 3], &cfg).unwrap();
+    let mut lp_q = SampledLoop::new(&at_rest(&plant, &path), &mut ctrl_q, &cfg).unwrap();
     lp_q.set_record_summaries(false);
     c.bench_function("sample/paper_nn_metrics_no_summaries", |b| {
         b.iter(|| {
@@ -73,8 +81,7 @@ fn one_sample(c: &mut Criterion) {
     let path_s = paper_path(robot());
     let mut ctrl_s = controller_static().unwrap();
     let mut rec_s = MetricsRecorder::with_window(3, 3, cfg.n_samples, cfg.ts, 10.0);
-    let mut lp_s =
-        SampledLoop::new(&plant_s, &mut ctrl_s, &path_s, None, &Q0, &[0.0; 3], &cfg).unwrap();
+    let mut lp_s = SampledLoop::new(&at_rest(&plant_s, &path_s), &mut ctrl_s, &cfg).unwrap();
     c.bench_function("sample/paper_nn_metrics_static", |b| {
         b.iter(|| {
             assert_eq!(
@@ -85,8 +92,7 @@ fn one_sample(c: &mut Criterion) {
     });
 
     let mut ctrl_n = controller(PaperVariant::Nn).unwrap();
-    let mut lp_n =
-        SampledLoop::new(&plant, &mut ctrl_n, &path, None, &Q0, &[0.0; 3], &cfg).unwrap();
+    let mut lp_n = SampledLoop::new(&at_rest(&plant, &path), &mut ctrl_n, &cfg).unwrap();
     c.bench_function("sample/paper_nn_null_recorder", |b| {
         b.iter(|| {
             assert_eq!(
@@ -240,10 +246,7 @@ fn paper_run(c: &mut Criterion) {
         b.iter(|| {
             let mut ctrl = controller(PaperVariant::Nn).unwrap();
             let mut rec = MetricsRecorder::with_window(3, 3, cfg.n_samples, cfg.ts, 10.0);
-            let out = run_sampled(
-                &plant, &mut ctrl, &path, None, &Q0, &[0.0; 3], &cfg, &mut rec,
-            )
-            .unwrap();
+            let out = run_sampled(&at_rest(&plant, &path), &mut ctrl, &cfg, &mut rec).unwrap();
             black_box(rec.finish(&out))
         })
     });
@@ -254,8 +257,7 @@ fn paper_run(c: &mut Criterion) {
         b.iter(|| {
             let mut ctrl = controller(PaperVariant::Nn).unwrap();
             let mut rec = MetricsRecorder::with_window(3, 3, cfg.n_samples, cfg.ts, 10.0);
-            let lp =
-                SampledLoop::new(&plant, &mut ctrl, &path, None, &Q0, &[0.0; 3], &cfg).unwrap();
+            let lp = SampledLoop::new(&at_rest(&plant, &path), &mut ctrl, &cfg).unwrap();
             let out = lp.run_pipelined(&mut rec, &Pipeline::default()).unwrap();
             black_box(rec.finish(&out))
         })
@@ -264,8 +266,7 @@ fn paper_run(c: &mut Criterion) {
         b.iter(|| {
             let mut ctrl = controller(PaperVariant::Nn).unwrap();
             let mut rec = MetricsRecorder::with_window(3, 3, cfg.n_samples, cfg.ts, 10.0);
-            let mut lp =
-                SampledLoop::new(&plant, &mut ctrl, &path, None, &Q0, &[0.0; 3], &cfg).unwrap();
+            let mut lp = SampledLoop::new(&at_rest(&plant, &path), &mut ctrl, &cfg).unwrap();
             lp.set_record_summaries(false);
             let out = lp.run(&mut rec).unwrap();
             black_box(rec.finish(&out))

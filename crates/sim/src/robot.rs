@@ -8,7 +8,8 @@
 
 use faer::MatMut;
 use robot_model::{
-    CylindricalRobot, DynamicsWorkspace, Kinematics, ModelError, RobotDynamics, TwoLinkPlanar,
+    CylindricalRobot, DynamicsWorkspace, Joint, Kinematics, ModelError, RobotDynamics,
+    TwoLinkPlanar,
 };
 
 /// Either robot of `robot-model`.
@@ -18,24 +19,6 @@ pub enum AnyRobot {
     Cylindrical(CylindricalRobot),
     /// The classic two-link planar arm, `q = [q1, q2]`.
     TwoLink(TwoLinkPlanar),
-}
-
-impl AnyRobot {
-    /// Names of the joints in state order (column names of outputs).
-    pub fn joint_names(&self) -> &'static [&'static str] {
-        match self {
-            Self::Cylindrical(_) => &["gamma", "psi", "z"],
-            Self::TwoLink(_) => &["q1", "q2"],
-        }
-    }
-
-    /// Names of the task-space axes in order.
-    pub fn axis_names(&self) -> &'static [&'static str] {
-        match self {
-            Self::Cylindrical(_) => &["x", "y", "z"],
-            Self::TwoLink(_) => &["x", "y"],
-        }
-    }
 }
 
 impl From<CylindricalRobot> for AnyRobot {
@@ -74,6 +57,9 @@ fn two_link_forward_dynamics(
 }
 
 impl RobotDynamics for AnyRobot {
+    fn joints(&self) -> &[Joint] {
+        dispatch!(self, r => r.joints())
+    }
     #[inline]
     fn dof(&self) -> usize {
         dispatch!(self, r => RobotDynamics::dof(r))
@@ -87,8 +73,8 @@ impl RobotDynamics for AnyRobot {
         dispatch!(self, r => r.coriolis_matrix(q, qd, out))
     }
     #[inline]
-    fn coriolis(&self, q: &[f64], qd: &[f64], out: &mut [f64]) {
-        dispatch!(self, r => r.coriolis(q, qd, out))
+    fn h(&self, q: &[f64], qd: &[f64], out: &mut [f64]) {
+        dispatch!(self, r => r.h(q, qd, out))
     }
     #[inline]
     fn gravity(&self, q: &[f64], out: &mut [f64]) {
@@ -147,6 +133,9 @@ impl Kinematics for AnyRobot {
     #[inline]
     fn dof(&self) -> usize {
         dispatch!(self, r => Kinematics::dof(r))
+    }
+    fn axis_names(&self) -> &[&'static str] {
+        dispatch!(self, r => r.axis_names())
     }
     #[inline]
     fn task_dim(&self) -> usize {

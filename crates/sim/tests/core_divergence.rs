@@ -9,7 +9,10 @@
 //! error is four orders of magnitude above the 10 kHz run's and the torques
 //! reach 1e4 N m.
 
+mod core_support;
+
 use adaptive_ctrl::paper::{PaperGains, PaperVariant, controller, controller_with};
+use core_support::at_rest;
 use robot_model::{CylindricalParams, CylindricalRobot};
 use sim::metrics::MetricsRecorder;
 use sim::plant::Plant;
@@ -68,12 +71,8 @@ fn huge_gain_at_1_khz_diverges_with_a_named_quantity() {
         limit: cfg.divergence_limit,
     };
     let out = run_sampled(
-        &plant,
+        &at_rest(&plant, &path, &[0.3, 0.7, 0.1]),
         &mut ctrl,
-        &path,
-        None,
-        &[0.3, 0.7, 0.1],
-        &[0.0; 3],
         &cfg,
         &mut rec,
     )
@@ -101,12 +100,8 @@ fn paper_gains_at_1_khz_lose_tracking_without_blowing_up() {
     };
     let mut rec = MetricsRecorder::with_window(3, 3, cfg.n_samples, cfg.ts, 10.0);
     let out = run_sampled(
-        &plant,
+        &at_rest(&plant, &path, &[0.3, 0.7, 0.1]),
         &mut ctrl,
-        &path,
-        None,
-        &[0.3, 0.7, 0.1],
-        &[0.0; 3],
         &cfg,
         &mut rec,
     )

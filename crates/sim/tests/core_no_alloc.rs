@@ -4,7 +4,10 @@
 //! (crate `alloc-count`, installed in this test target) counts allocations made by this thread while the
 //! measured code runs; a deliberate allocation shows the counter works.
 
+mod core_support;
+
 use adaptive_ctrl::paper::{PaperVariant, controller};
+use core_support::at_rest;
 use robot_model::{CylindricalParams, CylindricalRobot};
 use sim::metrics::MetricsRecorder;
 use sim::plant::{Noise, Plant};
@@ -47,12 +50,8 @@ fn one_sampled_step_does_not_allocate() {
     };
     let mut rec = MetricsRecorder::with_window(3, 3, cfg.n_samples, cfg.ts, 10.0);
     let mut lp = SampledLoop::new(
-        &plant,
+        &at_rest(&plant, &path, &[0.3, 0.7, 0.1]).with_noise(Some(&noise)),
         &mut ctrl,
-        &path,
-        Some(&noise),
-        &[0.3, 0.7, 0.1],
-        &[0.0; 3],
         &cfg,
     )
     .unwrap();
@@ -74,16 +73,8 @@ fn one_continuous_step_does_not_allocate() {
     let mut ctrl = controller(PaperVariant::Nn).unwrap();
     let cfg = LoopConfig::paper();
     let mut rec = MetricsRecorder::with_window(3, 3, cfg.n_samples, cfg.ts, 10.0);
-    let mut lp = ContinuousLoop::new(
-        &plant,
-        &mut ctrl,
-        &path,
-        None,
-        &[0.3, 0.7, 0.1],
-        &[0.0; 3],
-        &cfg,
-    )
-    .unwrap();
+    let mut lp =
+        ContinuousLoop::new(&at_rest(&plant, &path, &[0.3, 0.7, 0.1]), &mut ctrl, &cfg).unwrap();
     lp.step(&mut rec).unwrap();
     let n = count_allocs(|| {
         for _ in 0..500 {

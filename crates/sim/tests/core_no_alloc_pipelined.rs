@@ -5,7 +5,10 @@
 //! here, so this target holds a single test; a deliberate allocation on
 //! another thread shows that the counter sees other threads.
 
+mod core_support;
+
 use adaptive_ctrl::paper::{PaperVariant, controller};
+use core_support::at_rest;
 use robot_model::{CylindricalParams, CylindricalRobot};
 use sim::metrics::MetricsRecorder;
 use sim::plant::{Noise, Plant};
@@ -52,12 +55,8 @@ fn a_pipelined_run_allocates_the_same_whatever_its_length() {
         let mut status = None;
         let allocs = count_allocs_all_threads(|| {
             let lp = SampledLoop::new(
-                &plant,
+                &at_rest(&plant, &path, &[0.3, 0.7, 0.1]).with_noise(Some(&noise)),
                 &mut ctrl,
-                &path,
-                Some(&noise),
-                &[0.3, 0.7, 0.1],
-                &[0.0; 3],
                 &cfg,
             )
             .unwrap();

@@ -6,6 +6,9 @@
 //! same 60 s loop to completion with finite metrics, and two runs of the
 //! paper scenario are bit-identical.
 
+mod core_support;
+
+use core_support::at_rest;
 use std::sync::OnceLock;
 use std::time::Instant;
 
@@ -29,12 +32,8 @@ fn run(variant: PaperVariant) -> (RunOutcome, Metrics) {
     assert_eq!((cfg.ts, cfg.substeps, cfg.n_samples), (1e-4, 1, 600_000));
     let mut rec = MetricsRecorder::with_window(3, 3, cfg.n_samples, cfg.ts, DEFAULT_WINDOW_S);
     let out = run_sampled(
-        &plant,
+        &at_rest(&plant, &path, &[0.3, 0.7, 0.1]),
         &mut ctrl,
-        &path,
-        None,
-        &[0.3, 0.7, 0.1],
-        &[0.0; 3],
         &cfg,
         &mut rec,
     )

@@ -13,7 +13,7 @@ mod core_support;
 
 use adaptive_ctrl::AdaptiveSummary;
 use adaptive_ctrl::paper::{PaperVariant, controller};
-use core_support::{FailingRecorder, ProbePd, Row, VecRecorder, paper_robot};
+use core_support::{FailingRecorder, ProbePd, Row, VecRecorder, at_rest, paper_robot};
 use robot_model::{CylindricalParams, CylindricalRobot};
 use sim::integrate::IntegratorKind;
 use sim::plant::{Noise, PayloadChange, Plant, PlantEffects};
@@ -188,10 +188,14 @@ fn the_paper_controller_gives_the_same_records_and_outcome() {
         let (plant, path) = paper_setup(payload);
         let mut c1 = controller(PaperVariant::Nn).unwrap();
         let mut r1 = Keep::new(7);
-        let one = SampledLoop::new(&plant, &mut c1, &path, noise, &Q0, &[0.0; 3], &cfg)
-            .unwrap()
-            .run(&mut r1)
-            .unwrap();
+        let one = SampledLoop::new(
+            &at_rest(&plant, &path, &Q0).with_noise(noise),
+            &mut c1,
+            &cfg,
+        )
+        .unwrap()
+        .run(&mut r1)
+        .unwrap();
         assert_eq!(one.status, RunStatus::Completed, "{name}");
         assert_eq!(r1.rows.rows.len() as u64, cfg.n_samples, "{name}");
         assert!(
@@ -202,10 +206,14 @@ fn the_paper_controller_gives_the_same_records_and_outcome() {
             let what = format!("{name}, {shape:?}");
             let mut c2 = controller(PaperVariant::Nn).unwrap();
             let mut r2 = Keep::new(7);
-            let two = SampledLoop::new(&plant, &mut c2, &path, noise, &Q0, &[0.0; 3], &cfg)
-                .unwrap()
-                .run_pipelined(&mut r2, &shape)
-                .unwrap();
+            let two = SampledLoop::new(
+                &at_rest(&plant, &path, &Q0).with_noise(noise),
+                &mut c2,
+                &cfg,
+            )
+            .unwrap()
+            .run_pipelined(&mut r2, &shape)
+            .unwrap();
             same_rows(&r1.rows.rows, &r2.rows.rows, &what);
             same_outcome(&one, &two, &what);
         }
@@ -222,8 +230,7 @@ fn records_without_summaries_and_a_loop_already_stepped() {
     let run = |pipelined: bool, steps_first: usize, summaries: bool| {
         let mut ctrl = controller(PaperVariant::Nn).unwrap();
         let mut rec = Keep::new(1);
-        let mut lp =
-            SampledLoop::new(&plant, &mut ctrl, &path, None, &Q0, &[0.0; 3], &cfg).unwrap();
+        let mut lp = SampledLoop::new(&at_rest(&plant, &path, &Q0), &mut ctrl, &cfg).unwrap();
         lp.set_record_summaries(summaries);
         for _ in 0..steps_first {
             assert_eq!(lp.step(&mut rec).unwrap(), StepResult::Sampled);
@@ -258,7 +265,7 @@ fn records_without_summaries_and_a_loop_already_stepped() {
     // A loop already at its end: nothing more to run, the same outcome.
     let mut ctrl = controller(PaperVariant::Nn).unwrap();
     let mut rec = Keep::new(1);
-    let mut lp = SampledLoop::new(&plant, &mut ctrl, &path, None, &Q0, &[0.0; 3], &cfg).unwrap();
+    let mut lp = SampledLoop::new(&at_rest(&plant, &path, &Q0), &mut ctrl, &cfg).unwrap();
     while lp.step(&mut rec).unwrap() == StepResult::Sampled {}
     let done = lp.run_pipelined(&mut rec, &Pipeline::default()).unwrap();
     assert_eq!(done.status, RunStatus::Completed);
@@ -283,7 +290,7 @@ fn a_divergence_ends_the_run_at_the_same_sample() {
     };
     let mut c1 = runaway();
     let mut r1 = Keep::new(3);
-    let one = SampledLoop::new(&plant, &mut c1, &path, None, &Q0, &[0.0; 3], &cfg)
+    let one = SampledLoop::new(&at_rest(&plant, &path, &Q0), &mut c1, &cfg)
         .unwrap()
         .run(&mut r1)
         .unwrap();
@@ -299,7 +306,7 @@ fn a_divergence_ends_the_run_at_the_same_sample() {
         let what = format!("{shape:?}");
         let mut c2 = runaway();
         let mut r2 = Keep::new(3);
-        let two = SampledLoop::new(&plant, &mut c2, &path, None, &Q0, &[0.0; 3], &cfg)
+        let two = SampledLoop::new(&at_rest(&plant, &path, &Q0), &mut c2, &cfg)
             .unwrap()
             .run_pipelined(&mut r2, &shape)
             .unwrap();
@@ -328,7 +335,7 @@ fn a_refused_reference_point_is_the_same_error_after_the_same_records() {
     let q0 = [0.2, 0.0, 0.0];
     let mut c1 = ProbePd::new(3, 1.0, 1.0);
     let mut r1 = Keep::new(1);
-    let e1 = SampledLoop::new(&plant, &mut c1, &path, None, &q0, &[0.0; 3], &cfg)
+    let e1 = SampledLoop::new(&at_rest(&plant, &path, &q0), &mut c1, &cfg)
         .unwrap()
         .run(&mut r1)
         .expect_err("the path reaches the axis");
@@ -351,7 +358,7 @@ fn a_refused_reference_point_is_the_same_error_after_the_same_records() {
     ] {
         let mut c2 = ProbePd::new(3, 1.0, 1.0);
         let mut r2 = Keep::new(1);
-        let e2 = SampledLoop::new(&plant, &mut c2, &path, None, &q0, &[0.0; 3], &cfg)
+        let e2 = SampledLoop::new(&at_rest(&plant, &path, &q0), &mut c2, &cfg)
             .unwrap()
             .run_pipelined(&mut r2, &shape)
             .expect_err("the path reaches the axis");
@@ -364,7 +371,7 @@ fn a_refused_reference_point_is_the_same_error_after_the_same_records() {
     for pipelined in [false, true] {
         let mut c = ProbePd::new(3, 1.0, 1.0);
         let mut rec = FailingRecorder::at(5);
-        let lp = SampledLoop::new(&plant, &mut c, &path, None, &q0, &[0.0; 3], &cfg).unwrap();
+        let lp = SampledLoop::new(&at_rest(&plant, &path, &q0), &mut c, &cfg).unwrap();
         let e = if pipelined {
             lp.run_pipelined(
                 &mut rec,
@@ -403,7 +410,7 @@ fn a_recorder_failure_is_the_run_error_after_the_same_calls() {
     ] {
         let mut ctrl = controller(PaperVariant::Nn).unwrap();
         let mut rec = FailingRecorder::at(fail_at);
-        let e = SampledLoop::new(&plant, &mut ctrl, &path, None, &Q0, &[0.0; 3], &cfg)
+        let e = SampledLoop::new(&at_rest(&plant, &path, &Q0), &mut ctrl, &cfg)
             .unwrap()
             .run_pipelined(&mut rec, &shape)
             .expect_err("the recorder fails");
@@ -427,7 +434,7 @@ fn an_invalid_pipeline_is_refused_with_its_field() {
     ] {
         let mut ctrl = controller(PaperVariant::Nn).unwrap();
         let mut rec = Keep::new(1);
-        let e = SampledLoop::new(&plant, &mut ctrl, &path, None, &Q0, &[0.0; 3], &cfg)
+        let e = SampledLoop::new(&at_rest(&plant, &path, &Q0), &mut ctrl, &cfg)
             .unwrap()
             .run_pipelined(&mut rec, &shape)
             .expect_err("refused");
@@ -458,7 +465,7 @@ fn a_panic_on_the_worker_reaches_the_caller() {
     };
     let r = std::panic::catch_unwind(|| {
         let mut ctrl = controller(PaperVariant::Nn).unwrap();
-        SampledLoop::new(&plant, &mut ctrl, &path, None, &Q0, &[0.0; 3], &cfg)
+        SampledLoop::new(&at_rest(&plant, &path, &Q0), &mut ctrl, &cfg)
             .unwrap()
             .run_pipelined(
                 &mut Panicking,

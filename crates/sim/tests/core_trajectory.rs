@@ -10,7 +10,6 @@ mod core_support;
 use std::f64::consts::PI;
 
 use proptest::prelude::*;
-use robot_model::Kinematics;
 use sim::SimError;
 use sim::robot::AnyRobot;
 use sim::trajectory::{
@@ -20,7 +19,9 @@ use sim::trajectory::{
 
 fn sample<T: Trajectory>(tr: &T, t: f64) -> ([f64; 3], [f64; 3], [f64; 3], [f64; 3]) {
     let (mut q, mut qd, mut qdd, mut p) = ([0.0; 3], [0.0; 3], [0.0; 3], [0.0; 3]);
-    tr.sample(t, &mut q, &mut qd, &mut qdd, &mut p).unwrap();
+    let td = tr.task_dim();
+    tr.sample(t, &mut q, &mut qd, &mut qdd, &mut p[..td])
+        .unwrap();
     (q, qd, qdd, p)
 }
 
@@ -205,11 +206,10 @@ proptest! {
         duration in 0.5..5.0f64,
         s in 0.01..0.99f64,
     ) {
-        let robot = AnyRobot::Cylindrical(core_support::paper_robot());
-        let mj = MinimumJerk::new(robot, q0.clone(), q1.clone(), t0, duration).unwrap();
+        let mj = MinimumJerk::new(q0.clone(), q1.clone(), t0, duration).unwrap();
         let t = t0 + s * duration;
         let h = 1e-5;
-        let (q, qd, qdd, p) = sample(&mj, t);
+        let (_, qd, qdd, _) = sample(&mj, t);
         let (qp, qdp, _, _) = sample(&mj, t + h);
         let (qm, qdm, _, _) = sample(&mj, t - h);
         for i in 0..3 {
@@ -217,9 +217,7 @@ proptest! {
             prop_assert!(((qp[i] - qm[i]) / (2.0 * h) - qd[i]).abs() <= 1e-6 * d / duration);
             prop_assert!(((qdp[i] - qdm[i]) / (2.0 * h) - qdd[i]).abs() <= 1e-5 * d / (duration * duration));
         }
-        let mut p_fk = [0.0; 3];
-        core_support::paper_robot().forward_kinematics(&q, &mut p_fk);
-        prop_assert_eq!(p, p_fk);
+        prop_assert_eq!(mj.task_dim(), 0);
         // Hold before and after with zero rates.
         let (qa, qda, qdda, _) = sample(&mj, t0 - 1.0);
         let (qb, qdb, qddb, _) = sample(&mj, t0 + duration + 1.0);
@@ -233,9 +231,8 @@ proptest! {
 
 #[test]
 fn minimum_jerk_midpoint() {
-    let robot = AnyRobot::Cylindrical(core_support::paper_robot());
     let mj = AnyTrajectory::MinJerk(
-        MinimumJerk::new(robot, vec![0.2, 0.0, 0.0], vec![0.4, 1.0, -1.0], 1.0, 2.0).unwrap(),
+        MinimumJerk::new(vec![0.2, 0.0, 0.0], vec![0.4, 1.0, -1.0], 1.0, 2.0).unwrap(),
     );
     let (q, qd, qdd, _) = sample(&mj, 2.0);
     // s = 1/2: position 1/2, velocity 15/8 / D, acceleration 0.
@@ -243,57 +240,42 @@ fn minimum_jerk_midpoint() {
     assert!((qd[1] - 1.875 / 2.0).abs() < 1e-14);
     assert!(qdd.iter().all(|a| a.abs() < 1e-14));
     assert!(matches!(
-        MinimumJerk::new(
-            AnyRobot::Cylindrical(core_support::paper_robot()),
-            vec![0.0; 3],
-            vec![0.0; 3],
-            0.0,
-            -1.0
-        ),
+        MinimumJerk::new(vec![0.0; 3], vec![0.0; 3], 0.0, -1.0),
         Err(SimError::InvalidParameter {
             field: "min_jerk.duration",
             ..
         })
     ));
     assert!(matches!(
-        MinimumJerk::new(
-            AnyRobot::Cylindrical(core_support::paper_robot()),
-            vec![0.0; 2],
-            vec![0.0; 3],
-            0.0,
-            1.0
-        ),
+        MinimumJerk::new(vec![0.0; 2], vec![0.0; 3], 0.0, 1.0),
         Err(SimError::DimensionMismatch {
-            field: "q0",
-            expected: 3,
-            got: 2
+            field: "q1",
+            expected: 2,
+            got: 3
         })
+    ));
+    assert!(matches!(
+        MinimumJerk::new(vec![], vec![], 0.0, 1.0),
+        Err(SimError::InvalidCount { field: "q0", .. })
     ));
 }
 
 #[test]
-fn joint_sinusoids_give_p_d_by_forward_kinematics() {
-    let robot = AnyRobot::Cylindrical(core_support::paper_robot());
+fn joint_sinusoids_are_a_joint_space_reference() {
     let joints = vec![
         SumOfSinusoids::single(0.3, 0.05, 3.0, Wave::Sin),
         SumOfSinusoids::single(0.0, 1.0, 7.0, Wave::Cos),
         SumOfSinusoids::constant(0.2),
     ];
-    let tr = AnyTrajectory::Joint(JointSinusoids::new(robot, joints.clone()).unwrap());
-    assert_eq!((tr.dof(), tr.task_dim()), (3, 3));
-    let (q, qd, qdd, p) = sample(&tr, 1.3);
+    let tr = AnyTrajectory::Joint(JointSinusoids::new(joints.clone()).unwrap());
+    assert_eq!((tr.dof(), tr.task_dim()), (3, 0));
+    let (q, qd, qdd, _) = sample(&tr, 1.3);
     for i in 0..3 {
         assert_eq!((q[i], qd[i], qdd[i]), joints[i].eval(1.3));
     }
-    let mut p_fk = [0.0; 3];
-    core_support::paper_robot().forward_kinematics(&q, &mut p_fk);
-    assert_eq!(p, p_fk);
     assert!(matches!(
-        JointSinusoids::new(
-            AnyRobot::Cylindrical(core_support::paper_robot()),
-            joints[..1].to_vec()
-        ),
-        Err(SimError::DimensionMismatch {
+        JointSinusoids::new(vec![]),
+        Err(SimError::InvalidCount {
             field: "joints",
             ..
         })

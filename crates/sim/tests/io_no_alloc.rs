@@ -31,16 +31,8 @@ fn scenario_built_sample_does_not_allocate() {
         "two-link-demo",
     ] {
         let mut built = registry::scenario(name).unwrap().build().unwrap();
-        let mut lp = SampledLoop::new(
-            &built.plant,
-            &mut built.controller,
-            &built.trajectory,
-            built.noise.as_ref(),
-            &built.q0,
-            &built.qd0,
-            &built.loop_cfg,
-        )
-        .unwrap();
+        let (setup, controller, cfg) = built.parts();
+        let mut lp = SampledLoop::new(&setup, controller, cfg).unwrap();
         let mut null = NullRecorder;
         for _ in 0..10 {
             lp.step(&mut null).unwrap();

@@ -57,9 +57,9 @@ use serde::Serialize;
 
 use atomic::write_atomic;
 use figures::{FigureMeta, write_figures};
+use robot_model::RobotDynamics;
 use sim::SimError;
 use sim::metrics::{Metrics, MetricsRecorder};
-use sim::robot::AnyRobot;
 use sim::runner::{Pipeline, RunOutcome, RunStatus};
 use sim::scenario::Scenario;
 use timeseries::{Columns, CsvRecorder, SeriesRecorder};
@@ -213,18 +213,6 @@ impl RunReport {
     }
 }
 
-/// Units of the joint coordinates and torques of a robot.
-pub fn joint_units(robot: &AnyRobot) -> (Vec<String>, Vec<String>) {
-    let (q, u): (&[&str], &[&str]) = match robot {
-        AnyRobot::Cylindrical(_) => (&["m", "rad", "m"], &["N", "N m", "N"]),
-        AnyRobot::TwoLink(_) => (&["rad", "rad"], &["N m", "N m"]),
-    };
-    (
-        q.iter().map(|s| s.to_string()).collect(),
-        u.iter().map(|s| s.to_string()).collect(),
-    )
-}
-
 #[derive(Serialize)]
 struct DivergedJson<'a> {
     k: u64,
@@ -263,16 +251,22 @@ pub fn run_scenario(scenario: &Scenario, opts: &RunOptions) -> Result<RunReport,
         .unwrap_or_else(|| Path::new("out").join(&built.name));
     std::fs::create_dir_all(&out_dir)?;
 
-    let robot = built.plant.robot();
-    let joint_names: Vec<String> = robot.joint_names().iter().map(|s| s.to_string()).collect();
-    let axis_names: Vec<String> = robot.axis_names().iter().map(|s| s.to_string()).collect();
-    let (joint_units, torque_units) = joint_units(robot);
-    let fig6_joints: Vec<usize> = match robot {
-        AnyRobot::Cylindrical(_) => vec![0, 1],
-        AnyRobot::TwoLink(_) => (0..joint_names.len()).collect(),
-    };
+    let joints = built.plant.robot().joints();
+    let joint_names: Vec<String> = joints.iter().map(|j| j.name().to_string()).collect();
+    let joint_units: Vec<String> = joints.iter().map(|j| j.position_unit().into()).collect();
+    let torque_units: Vec<String> = joints.iter().map(|j| j.effort_unit().into()).collect();
+    let axis_names: Vec<String> = built.axis_names().iter().map(|a| a.to_string()).collect();
+    // The joint figure leaves out joints that are also task axes (the
+    // cylindrical robot's z): the task-space figures show them.
+    let fig6_joints: Vec<usize> = (0..joint_names.len())
+        .filter(|&j| !axis_names.contains(&joint_names[j]))
+        .collect();
     let controller_names = built.part_names.clone();
-    let columns = Columns::new(robot.joint_names(), robot.axis_names(), &controller_names);
+    let columns = Columns::new(
+        &joint_names.iter().map(String::as_str).collect::<Vec<_>>(),
+        &axis_names.iter().map(String::as_str).collect::<Vec<_>>(),
+        &controller_names,
+    );
     let (dof, task_dim) = (joint_names.len(), axis_names.len());
     let n = built.n_samples();
     let ts = built.loop_cfg.ts;

@@ -32,8 +32,9 @@ use std::sync::{Condvar, Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 
 use adaptive_ctrl::{AdaptiveSummary, Controller, Reference};
-use robot_model::{Kinematics, RobotDynamics};
+use robot_model::RobotDynamics;
 
+use super::task_space::TaskRecords;
 use super::{RunOutcome, SampledLoop, StepResult};
 use crate::SimError;
 use crate::plant::Plant;
@@ -250,11 +251,12 @@ impl Drop for CloseOnDrop<'_> {
     }
 }
 
-/// What the worker needs: the reference, the robot for the forward
-/// kinematics of the records, and the run's constants.
+/// What the worker needs: the reference, the plant and task space for the
+/// points of the records, and the run's constants.
 struct Worker<'w, R, T> {
     plant: &'w Plant<R>,
     trajectory: &'w T,
+    task: &'w TaskRecords<R>,
     ts: f64,
     n_samples: u64,
     dof: usize,
@@ -264,7 +266,7 @@ struct Worker<'w, R, T> {
 
 impl<R, T> Worker<'_, R, T>
 where
-    R: RobotDynamics + Kinematics,
+    R: RobotDynamics,
     T: Trajectory,
 {
     /// Record the chunks that come back from the calling thread and refill
@@ -277,12 +279,13 @@ where
         to_main: &Handoff,
         from_main: &Handoff,
     ) -> Result<(), SimError> {
-        let mut p = vec![0.0; self.task_dim];
+        let mut p = vec![0.0; self.task.dim()];
+        let mut p_d = vec![0.0; self.task.dim()];
         // The next sample without a reference; `n_samples` once there is none
         // to compute (all computed, or one refused).
         let mut next = start_k;
         while let Some(mut chunk) = from_main.recv() {
-            self.record(&chunk, recorder, &mut p)?;
+            self.record(&chunk, recorder, &mut p, &mut p_d)?;
             if chunk.last {
                 return Ok(());
             }
@@ -339,6 +342,7 @@ where
         c: &Chunk,
         recorder: &mut Rec,
         p: &mut [f64],
+        p_d_mapped: &mut [f64],
     ) -> Result<(), SimError> {
         let (n, td, ns) = (self.dof, self.task_dim, self.n_summaries);
         for j in 0..c.done {
@@ -346,7 +350,11 @@ where
             let t = k as f64 * self.ts;
             let r = (j * n)..(j + 1) * n;
             let (q, qd) = c.x[2 * j * n..2 * (j + 1) * n].split_at(n);
-            self.plant.robot_at(t).forward_kinematics(q, p);
+            self.task.p(self.plant, t, q, p);
+            let reference = &c.p_d[j * td..(j + 1) * td];
+            let p_d = self
+                .task
+                .p_d(self.plant, &c.q_d[r.clone()], reference, p_d_mapped);
             recorder.record(&SampleRecord {
                 k,
                 n_samples: self.n_samples,
@@ -356,7 +364,7 @@ where
                 q_d: &c.q_d[r.clone()],
                 qd_d: &c.qd_d[r.clone()],
                 p,
-                p_d: &c.p_d[j * td..(j + 1) * td],
+                p_d,
                 u: &c.u[r],
                 summaries: if c.want[j] {
                     &c.summaries[j * ns..(j + 1) * ns]
@@ -371,7 +379,7 @@ where
 
 impl<R, C, T> SampledLoop<'_, R, C, T>
 where
-    R: RobotDynamics + Kinematics + Sync,
+    R: RobotDynamics + Sync,
     C: Controller,
     T: Trajectory + Sync,
 {
@@ -389,16 +397,19 @@ where
         pipeline: &Pipeline,
     ) -> Result<RunOutcome, SimError> {
         pipeline.validate()?;
-        if self.status.is_some() || self.k >= self.cfg.n_samples {
+        if self.progress.status.is_some() || self.progress.k >= self.cfg.n_samples {
             return self.run(recorder);
         }
+        // The worker reads the task space while this thread runs the loop.
+        let task = self.task.take();
         let worker = Worker {
             plant: self.ode.plant(),
             trajectory: self.trajectory,
+            task: &task,
             ts: self.cfg.ts,
             n_samples: self.cfg.n_samples,
             dof: self.dof,
-            task_dim: self.buf.p.len(),
+            task_dim: self.buf.p_d.len(),
             n_summaries: self.buf.summaries.len(),
         };
         let to_main = Handoff::new(pipeline.depth);
@@ -412,7 +423,7 @@ where
                 worker.n_summaries,
             )));
         }
-        let start_k = self.k;
+        let start_k = self.progress.k;
         let (main_result, worker_result) = std::thread::scope(|s| {
             let handle = s.spawn(|| {
                 let _close = CloseOnDrop(&to_main, &from_main);
@@ -432,6 +443,7 @@ where
         // error (a recorder's) is at an earlier sample than the calling
         // thread's (a refused reference point): the one-thread loop would
         // have stopped at it first.
+        self.task = task;
         worker_result?;
         main_result?;
         Ok(self.into_outcome())
@@ -447,10 +459,10 @@ where
             let c = &mut *chunk;
             let mut finished = false;
             for j in 0..c.len {
-                let k = self.k;
+                let k = self.progress.k;
                 let t = k as f64 * self.cfg.ts;
                 if let Some(r) = self.check_state() {
-                    self.diverge(t, r);
+                    self.progress.diverge(t, r);
                     finished = true;
                     break;
                 }
@@ -462,7 +474,7 @@ where
                     qdd: &c.qdd_d[rows.clone()],
                 };
                 if let Some(r) = self.control(t, Some(reference), want) {
-                    self.diverge(t, r);
+                    self.progress.diverge(t, r);
                     finished = true;
                     break;
                 }
@@ -473,12 +485,12 @@ where
                 c.x[2 * j * n..2 * (j + 1) * n].copy_from_slice(&self.x);
                 c.u[rows].copy_from_slice(&self.ode.u);
                 c.done = j + 1;
-                self.samples_run += 1;
+                self.progress.samples_run += 1;
                 self.advance_plant(t);
             }
             let refused = if finished { None } else { c.ref_error.take() };
-            if !finished && refused.is_none() && self.k == self.cfg.n_samples {
-                let t = self.k as f64 * self.cfg.ts;
+            if !finished && refused.is_none() && self.progress.k == self.cfg.n_samples {
+                let t = self.progress.k as f64 * self.cfg.ts;
                 let _: StepResult = self.finish(t);
                 finished = true;
             }

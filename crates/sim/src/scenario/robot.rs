@@ -19,23 +19,6 @@ impl Default for RobotSpec {
     }
 }
 
-impl RobotSpec {
-    /// Number of joints.
-    pub fn dof(&self) -> usize {
-        match self {
-            Self::Cylindrical(_) => 3,
-            Self::TwoLink(_) => 2,
-        }
-    }
-    /// Dimension of the task-space point.
-    pub fn task_dim(&self) -> usize {
-        match self {
-            Self::Cylindrical(_) => 3,
-            Self::TwoLink(_) => 2,
-        }
-    }
-}
-
 /// Cylindrical robot parameters (paper Table 1; defaults are the table).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]

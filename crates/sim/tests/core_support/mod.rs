@@ -1,10 +1,25 @@
 //! Test-only helpers shared by the `core_*` test targets: a PD probe
-//! controller, a recorder that keeps every sample, and the paper robot.
+//! controller, a recorder that keeps every sample, the paper robot and the
+//! usual run setup.
 #![allow(dead_code)]
 
 use adaptive_ctrl::{AdaptiveSummary, Controller, Measurement, Reference};
-use robot_model::{CylindricalParams, CylindricalRobot};
+use robot_model::{CylindricalParams, CylindricalRobot, Kinematics, RobotDynamics};
+use sim::plant::Plant;
+use sim::runner::{Setup, TaskSpace};
+use sim::trajectory::Trajectory;
 use sim::{Recorder, SampleRecord, SimError};
+
+/// `plant` on `path` from `q0` at rest, with the robot's task space.
+pub fn at_rest<'a, R, T>(plant: &'a Plant<R>, path: &'a T, q0: &'a [f64]) -> Setup<'a, R, T>
+where
+    R: RobotDynamics + Kinematics,
+    T: Trajectory,
+{
+    const REST: [f64; 16] = [0.0; 16];
+    Setup::new(plant, path, q0, &REST[..q0.len()])
+        .with_task_space(TaskSpace::forward_kinematics(plant.robot()))
+}
 
 /// The paper's cylindrical robot (Table 1).
 pub fn paper_robot() -> CylindricalRobot {

@@ -132,10 +132,10 @@ pub(super) struct PartGains {
 }
 
 pub(super) fn make_controller(
-    s: &Scenario,
+    robot: &AnyRobot,
     parts: &[(String, PartSpec)],
 ) -> Result<(ScenarioController, Vec<String>, Vec<PartGains>), ScenarioError> {
-    let dof = s.robot.dof();
+    let dof = robot.dof();
     if parts.is_empty() {
         return Err(inconsistent(
             "controller",
@@ -145,7 +145,7 @@ pub(super) fn make_controller(
     let mut owner: Vec<Option<&str>> = vec![None; dof];
     let mut built = Vec::with_capacity(parts.len());
     let mut gains = Vec::with_capacity(parts.len());
-    let joint_names = joint_names(&s.robot);
+    let joint_names: Vec<&str> = robot.joints().iter().map(Joint::name).collect();
     for (name, p) in parts {
         let path = format!("controller.{name}");
         if p.joints.is_empty() {
@@ -228,11 +228,4 @@ pub(super) fn make_controller(
         }
     }
     Ok((controller, names, gains))
-}
-
-fn joint_names(robot: &RobotSpec) -> &'static [&'static str] {
-    match robot {
-        RobotSpec::Cylindrical(_) => &["gamma", "psi", "z"],
-        RobotSpec::TwoLink(_) => &["q1", "q2"],
-    }
 }

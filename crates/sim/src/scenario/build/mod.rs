@@ -19,7 +19,7 @@ use rbf_net::{
     AnyBasis, AnyLaw, DeadZone, GradientLaw, JointGaussian, Leakage, LearningRate, Projection,
     SeparableGaussian,
 };
-use robot_model::{CylindricalParams, CylindricalRobot, ModelError, RobotDynamics};
+use robot_model::{CylindricalParams, CylindricalRobot, Joint, ModelError, RobotDynamics};
 
 use super::validate::{
     check_len, count, each, finite, inconsistent, invalid, non_negative, per_joint, positive,
@@ -29,7 +29,9 @@ use super::*;
 use crate::SimError;
 use crate::plant::{Disturbance, Friction, Noise, PayloadChange, Plant, PlantEffects};
 use crate::robot::AnyRobot;
-use crate::runner::LoopConfig;
+use crate::runner::{
+    LoopConfig, Pipeline, RunOutcome, SampledLoop, Setup, TaskSpace, run_continuous,
+};
 use crate::trajectory::{
     AnyTrajectory, JointSinusoids, MinimumJerk, SinusoidTerm, SumOfSinusoids, TaskSpacePath,
     Trajectory, Wave, paper_path,
@@ -73,57 +75,57 @@ pub struct Built {
 }
 
 impl Built {
+    /// What the run simulates (plant, reference, initial state, noise and
+    /// the robot's task space for the records), the controller and the
+    /// loop's timing: the arguments of the loops of [`runner`](crate::runner).
+    pub fn parts(
+        &mut self,
+    ) -> (
+        Setup<'_, AnyRobot, AnyTrajectory>,
+        &mut ScenarioController,
+        &LoopConfig,
+    ) {
+        let setup = Setup::new(&self.plant, &self.trajectory, &self.q0, &self.qd0)
+            .with_noise(self.noise.as_ref())
+            .with_task_space(TaskSpace::forward_kinematics(self.plant.robot()));
+        (setup, &mut self.controller, &self.loop_cfg)
+    }
+
+    /// Names of the task-space axes of the records.
+    pub fn axis_names(&self) -> &[&'static str] {
+        robot_model::Kinematics::axis_names(self.plant.robot())
+    }
+
     /// Run the scenario's loop (sampled or continuous), handing every sample
     /// to `recorder`.
     pub fn run<Rec: crate::Recorder>(
         &mut self,
         recorder: &mut Rec,
-    ) -> Result<crate::runner::RunOutcome, SimError> {
-        match self.runner {
-            RunnerSpec::Sampled => self.sampled_loop()?.run(recorder),
-            RunnerSpec::Continuous => crate::runner::run_continuous(
-                &self.plant,
-                &mut self.controller,
-                &self.trajectory,
-                self.noise.as_ref(),
-                &self.q0,
-                &self.qd0,
-                &self.loop_cfg,
-                recorder,
-            ),
+    ) -> Result<RunOutcome, SimError> {
+        let runner = self.runner;
+        let (setup, controller, cfg) = self.parts();
+        match runner {
+            RunnerSpec::Sampled => SampledLoop::new(&setup, controller, cfg)?.run(recorder),
+            RunnerSpec::Continuous => run_continuous(&setup, controller, cfg, recorder),
         }
     }
 
     /// [`run`](Self::run), with the sampled loop's references and recording
-    /// on a worker thread ([`SampledLoop::run_pipelined`](crate::runner::SampledLoop::run_pipelined):
-    /// the same records, outcome and errors). The continuous loop evaluates
-    /// the reference inside the integrator's stages and runs on the calling
-    /// thread alone.
+    /// on a worker thread ([`SampledLoop::run_pipelined`]: the same records,
+    /// outcome and errors). The continuous loop evaluates the reference
+    /// inside the integrator's stages and runs on the calling thread alone.
     pub fn run_pipelined<Rec: crate::Recorder + Send>(
         &mut self,
         recorder: &mut Rec,
-        pipeline: &crate::runner::Pipeline,
-    ) -> Result<crate::runner::RunOutcome, SimError> {
+        pipeline: &Pipeline,
+    ) -> Result<RunOutcome, SimError> {
         match self.runner {
-            RunnerSpec::Sampled => self.sampled_loop()?.run_pipelined(recorder, pipeline),
+            RunnerSpec::Sampled => {
+                let (setup, controller, cfg) = self.parts();
+                SampledLoop::new(&setup, controller, cfg)?.run_pipelined(recorder, pipeline)
+            }
             RunnerSpec::Continuous => self.run(recorder),
         }
-    }
-
-    /// The scenario's sampled-data loop, at its start.
-    fn sampled_loop(
-        &mut self,
-    ) -> Result<crate::runner::SampledLoop<'_, AnyRobot, ScenarioController, AnyTrajectory>, SimError>
-    {
-        crate::runner::SampledLoop::new(
-            &self.plant,
-            &mut self.controller,
-            &self.trajectory,
-            self.noise.as_ref(),
-            &self.q0,
-            &self.qd0,
-            &self.loop_cfg,
-        )
     }
 
     /// Number of samples `N`.
@@ -216,7 +218,7 @@ pub(super) fn resolve(s: &Scenario) -> Result<Scenario, ScenarioError> {
         r.q0 = Some(default_q0(s)?);
     }
     if r.qd0.is_none() {
-        r.qd0 = Some(vec![0.0; s.robot.dof()]);
+        r.qd0 = Some(vec![0.0; make_robot(&s.robot, "robot")?.dof()]);
     }
     Ok(r)
 }
@@ -269,13 +271,13 @@ pub(super) fn build(s: &Scenario) -> Result<Built, ScenarioError> {
     }
     let window_start_k = crate::metrics::window_start_k(n_samples, ts, window);
 
-    let dof = s.robot.dof();
     let robot = make_robot(&s.robot, "robot")?;
+    let dof = robot.dof();
     let trajectory = make_trajectory(s)?;
     let plant = make_plant(s, robot)?;
     let parts = parts_of(s)?;
-    let (controller, part_names, gains) = make_controller(s, &parts)?;
-    let noise = make_noise(s)?;
+    let (controller, part_names, gains) = make_controller(plant.robot(), &parts)?;
+    let noise = make_noise(s, dof)?;
 
     let q0 = match &s.q0 {
         Some(q) => q.clone(),
@@ -310,7 +312,7 @@ pub(super) fn build(s: &Scenario) -> Result<Built, ScenarioError> {
         }
     }
 
-    check_reference(s, &trajectory, n_samples)?;
+    check_reference(s, &trajectory, plant.robot(), n_samples)?;
 
     let loop_cfg = LoopConfig {
         ts,

@@ -12,7 +12,7 @@ fn positive_or_inf(field: &str, v: f64) -> Result<f64, ScenarioError> {
 }
 
 pub(super) fn make_plant(s: &Scenario, robot: AnyRobot) -> Result<Plant<AnyRobot>, ScenarioError> {
-    let dof = s.robot.dof();
+    let dof = robot.dof();
     let p = &s.plant;
     let friction = p
         .friction
@@ -109,8 +109,7 @@ fn payload_robot(robot: &RobotSpec, pl: &PayloadSpec) -> Result<RobotSpec, Scena
     }
 }
 
-pub(super) fn make_noise(s: &Scenario) -> Result<Option<Noise>, ScenarioError> {
-    let dof = s.robot.dof();
+pub(super) fn make_noise(s: &Scenario, dof: usize) -> Result<Option<Noise>, ScenarioError> {
     s.noise
         .as_ref()
         .map(|n| {

@@ -2,6 +2,7 @@
 
 use super::robot::{make_robot, workspace_radii};
 use super::*;
+use robot_model::Kinematics;
 
 fn sum_of_sinusoids(s: &SumOfSinusoidsSpec, path: &str) -> Result<SumOfSinusoids, ScenarioError> {
     let offset = finite(&format!("{path}.offset"), s.offset)?;
@@ -35,7 +36,7 @@ fn sum_of_sinusoids(s: &SumOfSinusoidsSpec, path: &str) -> Result<SumOfSinusoids
 
 pub(super) fn make_trajectory(s: &Scenario) -> Result<AnyTrajectory, ScenarioError> {
     let robot = make_robot(&s.robot, "robot")?;
-    let (dof, task_dim) = (s.robot.dof(), s.robot.task_dim());
+    let (dof, task_dim) = (RobotDynamics::dof(&robot), robot.task_dim());
     let traj = match &s.trajectory {
         TrajectorySpec::Paper {} => {
             if !matches!(s.robot, RobotSpec::Cylindrical(_)) {
@@ -68,7 +69,7 @@ pub(super) fn make_trajectory(s: &Scenario) -> Result<AnyTrajectory, ScenarioErr
                 .map(|(i, a)| sum_of_sinusoids(a, &format!("trajectory.joints[{i}]")))
                 .collect::<Result<Vec<_>, _>>()?;
             AnyTrajectory::Joint(
-                JointSinusoids::new(robot, joints).map_err(|e| rejected("trajectory", e))?,
+                JointSinusoids::new(joints).map_err(|e| rejected("trajectory", e))?,
             )
         }
         TrajectorySpec::MinJerk {
@@ -84,7 +85,7 @@ pub(super) fn make_trajectory(s: &Scenario) -> Result<AnyTrajectory, ScenarioErr
             finite("trajectory.t0", *t0)?;
             positive("trajectory.duration", *duration)?;
             AnyTrajectory::MinJerk(
-                MinimumJerk::new(robot, q0.clone(), q1.clone(), *t0, *duration)
+                MinimumJerk::new(q0.clone(), q1.clone(), *t0, *duration)
                     .map_err(|e| rejected("trajectory", e))?,
             )
         }
@@ -97,9 +98,10 @@ pub(super) fn make_trajectory(s: &Scenario) -> Result<AnyTrajectory, ScenarioErr
 pub(super) fn check_reference(
     s: &Scenario,
     traj: &AnyTrajectory,
+    robot: &AnyRobot,
     n_samples: u64,
 ) -> Result<(), ScenarioError> {
-    let (dof, task_dim) = (traj.dof(), traj.task_dim());
+    let (dof, task_dim) = (traj.dof(), robot.task_dim());
     let duration = s.sim.duration;
     // At least every millisecond of the run and every sample of short runs,
     // at most 100,000 points (a few ms of work).
@@ -113,7 +115,12 @@ pub(super) fn check_reference(
     );
     for j in 0..=points {
         let t = duration * (j as f64 / points as f64);
-        match traj.sample(t, &mut q, &mut qd, &mut qdd, &mut p) {
+        // A joint-space reference gives no p_d: the robot's point of q_d.
+        let sampled = traj.sample(t, &mut q, &mut qd, &mut qdd, &mut p[..traj.task_dim()]);
+        if sampled.is_ok() && traj.task_dim() == 0 {
+            robot.forward_kinematics(&q, &mut p);
+        }
+        match sampled {
             Ok(()) => {}
             Err(SimError::Kinematics {
                 source: ModelError::TooCloseToAxis { radius, .. },
