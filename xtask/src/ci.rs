@@ -10,31 +10,48 @@ use std::process::{Command, ExitCode};
 /// The seed of the property tests when the caller sets none.
 const PROPTEST_SEED: &str = "20261212";
 
+/// The examples CI runs to the end (each checks its own result).
+const EXAMPLES: &[&str] = &["paper_run", "cart_pendulum", "custom_law"];
+
 /// The CI steps, in order: each is a cargo invocation.
-const STEPS: &[&[&str]] = &[
-    &["fmt", "--all", "--check"],
-    &[
-        "clippy",
-        "--workspace",
-        "--all-targets",
-        "--locked",
-        "--",
-        "-D",
-        "warnings",
-    ],
-    // The README's test command, with the lock file enforced.
-    &["test", "--workspace", "--locked"],
-];
+fn steps() -> Vec<Vec<&'static str>> {
+    let mut steps = vec![
+        vec!["fmt", "--all", "--check"],
+        vec![
+            "clippy",
+            "--workspace",
+            "--all-targets",
+            "--locked",
+            "--",
+            "-D",
+            "warnings",
+        ],
+        // The README's test command, with the lock file enforced.
+        vec!["test", "--workspace", "--locked"],
+    ];
+    for example in EXAMPLES {
+        steps.push(vec![
+            "run",
+            "--release",
+            "--locked",
+            "-p",
+            "sim-cli",
+            "--example",
+            example,
+        ]);
+    }
+    steps
+}
 
 /// Run every step, then the `asm` check; report the first that fails.
 pub fn run() -> ExitCode {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
     let seed = std::env::var("PROPTEST_RNG_SEED").unwrap_or_else(|_| PROPTEST_SEED.to_owned());
     eprintln!("== PROPTEST_RNG_SEED={seed}");
-    for step in STEPS {
+    for step in steps() {
         eprintln!("== cargo {}", step.join(" "));
         let status = Command::new(&cargo)
-            .args(*step)
+            .args(&step)
             .env("PROPTEST_RNG_SEED", &seed)
             .env("CARGO_TERM_COLOR", "never")
             .status();

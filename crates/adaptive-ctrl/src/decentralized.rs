@@ -58,6 +58,25 @@ impl<C: JointController + ?Sized> JointController for Box<C> {
 /// the same bits, faster. Where the fused networks decline (vector kernels
 /// off, an input outside their range) the parts run one by one.
 /// [`set_fused`](Self::set_fused) turns it off and on, to compare.
+///
+/// ```
+/// use adaptive_ctrl::{Controller, Decentralized, Measurement, NnAdaptive, Reference};
+/// use rbf_net::{AnyBasis, AnyLaw};
+///
+/// // Two PD parts (no network, no sliding term) on joints 0 and 1 of a
+/// // 2-joint robot: K = 10 and K = 20, Lambda = 1.
+/// let pd = |joint: usize, k: f64| {
+///     NnAdaptive::<AnyBasis, AnyLaw>::new(2, vec![joint], vec![1.0], vec![k], None, None)
+/// };
+/// let mut c = Decentralized::new(2, vec![pd(0, 10.0)?, pd(1, 20.0)?])?;
+/// let mut u = [0.0; 2];
+/// // Both joints 0.1 behind in position: e_f = Lambda e = -0.1 each.
+/// let meas = Measurement { q: &[0.0, 0.0], qd: &[0.0, 0.0] };
+/// let reference = Reference { q: &[0.1, 0.1], qd: &[0.0; 2], qdd: &[0.0; 2] };
+/// c.evaluate(0.0, meas, reference, &[], &mut u, &mut []);
+/// assert!((u[0] - 1.0).abs() < 1e-15 && (u[1] - 2.0).abs() < 1e-15);
+/// # Ok::<(), adaptive_ctrl::CtrlError>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct Decentralized<C> {
     dof: usize,

@@ -80,6 +80,33 @@ struct Network<B, L> {
 /// `evaluate` writes the torque only at this controller's joints; every other
 /// entry of `torque_out` is left untouched. All scratch is allocated in
 /// [`new`](Self::new); `evaluate` never allocates.
+///
+/// ```
+/// use adaptive_ctrl::{Controller, Measurement, NetworkInput, NetworkSpec, NnAdaptive, Reference};
+/// use rbf_net::{Basis, GradientLaw, LearningRate, SeparableGaussian};
+///
+/// // One joint: Lambda = 5, K = 10, no sliding term, a network on the
+/// // paper's four inputs (q_d, qd_d, qdd_d, sgn qd), 3 Gaussians each.
+/// let basis = SeparableGaussian::uniform_grid(4, -1.0, 1.0, 3, 1.0)?;
+/// let law = GradientLaw::e_modification(LearningRate::Scalar(0.109), 0.01)?;
+/// let network = NetworkSpec { basis: basis.clone(), law, input: NetworkInput::Paper, theta_init: 0.0 };
+/// let mut c = NnAdaptive::new(1, vec![0], vec![5.0], vec![10.0], None, Some(network))?;
+/// assert_eq!(c.state_len(), 12); // Theta_hat: 12 basis functions x 1 output
+///
+/// // On the reference in position, 0.1 too fast: e_f = 0.1.
+/// let (mut u, mut rate) = ([0.0], vec![0.0; 12]);
+/// let meas = Measurement { q: &[0.0], qd: &[0.1] };
+/// let reference = Reference { q: &[0.0], qd: &[0.0], qdd: &[0.0] };
+/// c.evaluate(0.0, meas, reference, &vec![0.0; 12], &mut u, &mut rate);
+/// assert!((u[0] + 1.0).abs() < 1e-15); // zero weights: u = -K e_f
+/// // The weights learn along Y e_f: rate = eta Y(x) e_f, x = [0, 0, 0, 1].
+/// let mut y = vec![0.0; 12];
+/// basis.eval(&[0.0, 0.0, 0.0, 1.0], &mut y);
+/// for (r, y) in rate.iter().zip(&y) {
+///     assert!((r - 0.109 * y * 0.1).abs() < 1e-15);
+/// }
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct NnAdaptive<B, L> {
     dof: usize,

@@ -183,6 +183,17 @@ pub fn part<B: Basis, L: LearningLaw>(
     sliding: bool,
     network: Option<NetworkSpec<B, L>>,
 ) -> Result<NnAdaptive<B, L>, CtrlError> {
+    part_on(DOF, joints, gains, sliding, network)
+}
+
+/// [`part`] on a robot of `dof` joints.
+fn part_on<B: Basis, L: LearningLaw>(
+    dof: usize,
+    joints: &[usize],
+    gains: &PaperGains,
+    sliding: bool,
+    network: Option<NetworkSpec<B, L>>,
+) -> Result<NnAdaptive<B, L>, CtrlError> {
     let m = joints.len();
     let sliding = if sliding {
         Some(sliding_law(gains)?)
@@ -190,7 +201,7 @@ pub fn part<B: Basis, L: LearningLaw>(
         None
     };
     NnAdaptive::new(
-        DOF,
+        dof,
         joints.to_vec(),
         vec![gains.lambda; m],
         vec![gains.k; m],
@@ -242,20 +253,47 @@ pub fn controller_with(
     Decentralized::new(DOF, vec![nn1, nn2])
 }
 
+/// The paper's controller design on another robot: `dof` joints driven by
+/// one sub-controller per group of `groups` (every joint in exactly one
+/// group), each with `gains`, the adaptive sliding term, the paper's basis
+/// ([`basis`]: 11 Gaussians per input on `[-5, 5]`, `s = 3`) and the
+/// e-modification law. Statically typed.
+///
+/// ```
+/// use adaptive_ctrl::Controller;
+/// use adaptive_ctrl::paper::{PaperGains, nn_for};
+///
+/// // A 2-joint robot under one sub-controller: 8 network inputs
+/// // (q_d, qd_d, qdd_d, sgn qd of each joint), 88 Gaussians, 2 outputs,
+/// // plus the sliding gain eps_hat.
+/// let c = nn_for(2, &[&[0, 1]], &PaperGains::PAPER)?;
+/// assert_eq!((c.dof(), c.state_len()), (2, 88 * 2 + 1));
+/// # Ok::<(), adaptive_ctrl::CtrlError>(())
+/// ```
+pub fn nn_for(
+    dof: usize,
+    groups: &[&[usize]],
+    gains: &PaperGains,
+) -> Result<Decentralized<NnAdaptive<SeparableGaussian, GradientLaw>>, CtrlError> {
+    let parts = groups
+        .iter()
+        .map(|joints| {
+            let network = NetworkSpec {
+                basis: basis(NetworkInput::Paper.n_inputs(joints.len()))?,
+                law: GradientLaw::e_modification(LearningRate::Scalar(gains.eta), gains.delta)?,
+                input: NetworkInput::Paper,
+                theta_init: gains.theta_init,
+            };
+            part_on(dof, joints, gains, true, Some(network))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Decentralized::new(dof, parts)
+}
+
 /// The paper's `nn` controller, statically typed (no run-time dispatch
 /// anywhere in the step), for benchmarking the monomorphic path. Same
 /// numbers as `controller(PaperVariant::Nn)`.
 pub fn controller_static()
 -> Result<Decentralized<NnAdaptive<SeparableGaussian, GradientLaw>>, CtrlError> {
-    let gains = PaperGains::PAPER;
-    let make = |joints: &[usize]| -> Result<NnAdaptive<SeparableGaussian, GradientLaw>, CtrlError> {
-        let network = NetworkSpec {
-            basis: basis(NetworkInput::Paper.n_inputs(joints.len()))?,
-            law: GradientLaw::e_modification(LearningRate::Scalar(gains.eta), gains.delta)?,
-            input: NetworkInput::Paper,
-            theta_init: gains.theta_init,
-        };
-        part(joints, &gains, true, Some(network))
-    };
-    Decentralized::new(DOF, vec![make(&NN1_JOINTS)?, make(&NN2_JOINTS)?])
+    nn_for(DOF, &[&NN1_JOINTS, &NN2_JOINTS], &PaperGains::PAPER)
 }

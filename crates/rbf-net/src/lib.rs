@@ -31,6 +31,10 @@ mod error;
 mod law;
 mod net;
 
+/// The faer of the traits' matrix views, so that a law or basis written
+/// elsewhere needs no faer dependency of its own.
+pub use faer;
+
 pub use basis::{AnyBasis, Basis, JointGaussian, SeparableGaussian};
 pub use error::RbfError;
 pub use law::{

@@ -31,6 +31,10 @@ mod joint;
 mod kinematics;
 mod two_link;
 
+/// The faer of the traits' matrix views (`MatMut`, `MatRef`), so that a robot
+/// written elsewhere needs no faer dependency of its own.
+pub use faer;
+
 pub use cylindrical::{CylindricalParams, CylindricalRobot};
 pub use dynamics::{
     DynamicsWorkspace, RobotDynamics, STACK_DOF, forward_dynamics_cholesky,

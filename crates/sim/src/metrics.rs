@@ -254,10 +254,11 @@ impl Recorder for MetricsRecorder {
     }
 }
 
-/// Summary metrics of one run. Per-joint vectors are in joint order
-/// (`AnyRobot::joint_names`), per-axis vectors in task-axis order
-/// (`AnyRobot::axis_names`), per-controller vectors in sub-controller order
-/// (paper: NN1, NN2). Units: m or rad for errors, N or N m for torques.
+/// Summary metrics of one run. Per-joint vectors are in joint order (the
+/// robot's [`joints`](robot_model::RobotDynamics::joints)), per-axis vectors
+/// in the order of the run's task space (empty without one), per-controller
+/// vectors in sub-controller order (paper: NN1, NN2). Units: m or rad for
+/// errors, N or N m for torques.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Metrics {
     /// All `N` samples ran.

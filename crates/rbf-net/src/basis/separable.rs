@@ -19,6 +19,22 @@ use crate::accel::separable::Rows;
 /// direct formula, with the same bits on every CPU. Every other input, and
 /// non-finite `x_i` (NaN propagates, infinities give 0), takes the direct
 /// formula.
+///
+/// ```
+/// use rbf_net::{Basis, SeparableGaussian};
+///
+/// // One input, three Gaussians at -1, 0, 1 of width s = 1.
+/// let basis = SeparableGaussian::uniform_grid(1, -1.0, 1.0, 3, 1.0)?;
+/// let mut y = [0.0; 3];
+/// basis.eval(&[0.0], &mut y);
+/// let side = (-0.5f64).exp(); // exp(-(0 - 1)^2 / (2 * 1^2))
+/// for (got, want) in y.iter().zip([side, 1.0, side]) {
+///     assert!((got - want).abs() < 1e-13);
+/// }
+/// // The paper's basis: 11 Gaussians per input.
+/// assert_eq!(SeparableGaussian::paper(8).n_basis(), 88);
+/// # Ok::<(), rbf_net::RbfError>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct SeparableGaussian {
     means: Vec<Vec<f64>>,

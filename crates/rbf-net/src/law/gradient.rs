@@ -59,6 +59,22 @@ impl Leakage {
 /// `|Theta_k|_F <= max(|Theta_0|_F, Y_max E_max / sigma)`
 /// (`docs/theory/controller.md`).
 ///
+/// ```
+/// use rbf_net::faer::Mat;
+/// use rbf_net::{GradientLaw, LearningLaw, LearningRate};
+///
+/// // The paper's e-modification: eta = 0.109, delta = 0.01.
+/// let law = GradientLaw::e_modification(LearningRate::Scalar(0.109), 0.01)?;
+/// let (y, e_f) = ([1.0, 0.5], [0.2]);
+/// let theta = Mat::from_fn(2, 1, |i, _| [2.0, -1.0][i]);
+/// let mut rate = Mat::<f64>::zeros(2, 1);
+/// law.weight_rate(&y, &e_f, theta.as_ref(), rate.as_mut());
+/// // eta (y_i e - delta |e| Theta_i)
+/// let want = [0.109 * (1.0 * 0.2 - 0.01 * 0.2 * 2.0), 0.109 * (0.5 * 0.2 + 0.01 * 0.2 * 1.0)];
+/// assert!((rate[(0, 0)] - want[0]).abs() < 1e-16 && (rate[(1, 0)] - want[1]).abs() < 1e-16);
+/// # Ok::<(), rbf_net::RbfError>(())
+/// ```
+///
 /// In a sampled-data loop ([`output_and_step`](crate::output_and_step)) its
 /// Euler step is taken in factored form, `(1 - ts eta_i c) Theta_ij +
 /// (ts eta_i e_j) y_i` with fused multiply-adds, within a few ulp of

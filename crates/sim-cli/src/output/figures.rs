@@ -17,6 +17,7 @@ use plotters::prelude::*;
 
 use crate::output::atomic::write_atomic;
 use crate::output::timeseries::SeriesRecorder;
+use robot_model::Joint;
 use sim::SimError;
 
 /// What the figures need to know besides the series.
@@ -38,6 +39,34 @@ pub struct FigureMeta {
     pub fig6_joints: Vec<usize>,
     /// Start of the last window (s), for the zoomed error panels.
     pub window_start_t: f64,
+}
+
+impl FigureMeta {
+    /// The figures of run `scenario` of a robot with these joints, task
+    /// axes and sub-controllers, whose last window starts at `window_start_t`.
+    /// The joint figure leaves out joints that are also task axes (the
+    /// cylindrical robot's z): the task-space figures show them.
+    pub fn new(
+        scenario: &str,
+        joints: &[Joint],
+        axes: &[&str],
+        controllers: &[String],
+        window_start_t: f64,
+    ) -> Self {
+        let fig6_joints = (0..joints.len())
+            .filter(|&j| !axes.contains(&joints[j].name()))
+            .collect();
+        Self {
+            scenario: scenario.to_string(),
+            joints: joints.iter().map(|j| j.name().to_string()).collect(),
+            joint_units: joints.iter().map(|j| j.position_unit().into()).collect(),
+            torque_units: joints.iter().map(|j| j.effort_unit().into()).collect(),
+            axes: axes.iter().map(|a| a.to_string()).collect(),
+            controllers: controllers.to_vec(),
+            fig6_joints,
+            window_start_t,
+        }
+    }
 }
 
 /// Line colours for several series (colour-blind friendly, Okabe-Ito).

@@ -251,25 +251,22 @@ pub fn run_scenario(scenario: &Scenario, opts: &RunOptions) -> Result<RunReport,
         .unwrap_or_else(|| Path::new("out").join(&built.name));
     std::fs::create_dir_all(&out_dir)?;
 
-    let joints = built.plant.robot().joints();
-    let joint_names: Vec<String> = joints.iter().map(|j| j.name().to_string()).collect();
-    let joint_units: Vec<String> = joints.iter().map(|j| j.position_unit().into()).collect();
-    let torque_units: Vec<String> = joints.iter().map(|j| j.effort_unit().into()).collect();
-    let axis_names: Vec<String> = built.axis_names().iter().map(|a| a.to_string()).collect();
-    // The joint figure leaves out joints that are also task axes (the
-    // cylindrical robot's z): the task-space figures show them.
-    let fig6_joints: Vec<usize> = (0..joint_names.len())
-        .filter(|&j| !axis_names.contains(&joint_names[j]))
-        .collect();
-    let controller_names = built.part_names.clone();
-    let columns = Columns::new(
-        &joint_names.iter().map(String::as_str).collect::<Vec<_>>(),
-        &axis_names.iter().map(String::as_str).collect::<Vec<_>>(),
-        &controller_names,
-    );
-    let (dof, task_dim) = (joint_names.len(), axis_names.len());
     let n = built.n_samples();
     let ts = built.loop_cfg.ts;
+    let window_start_t = built.window_start_k as f64 * ts;
+    let meta = FigureMeta::new(
+        &built.name,
+        built.plant.robot().joints(),
+        built.axis_names(),
+        &built.part_names,
+        window_start_t,
+    );
+    let columns = Columns::new(
+        &meta.joints.iter().map(String::as_str).collect::<Vec<_>>(),
+        &meta.axes.iter().map(String::as_str).collect::<Vec<_>>(),
+        &meta.controllers,
+    );
+    let (dof, task_dim) = (meta.joints.len(), meta.axes.len());
 
     let mut csv = CsvRecorder::create(
         &out_dir.join("timeseries.csv"),
@@ -302,16 +299,6 @@ pub fn run_scenario(scenario: &Scenario, opts: &RunOptions) -> Result<RunReport,
     )?);
 
     if opts.figures {
-        let meta = FigureMeta {
-            scenario: built.name.clone(),
-            joints: joint_names.clone(),
-            joint_units: joint_units.clone(),
-            torque_units: torque_units.clone(),
-            axes: axis_names.clone(),
-            controllers: controller_names.clone(),
-            fig6_joints,
-            window_start_t: metrics.window_start_k as f64 * ts,
-        };
         files.extend(write_figures(&out_dir, &series, &meta)?);
     }
 
@@ -323,11 +310,11 @@ pub fn run_scenario(scenario: &Scenario, opts: &RunOptions) -> Result<RunReport,
         wall_time_s,
         total_time_s: 0.0,
         files,
-        joint_names,
-        axis_names,
-        controller_names,
-        joint_units,
-        torque_units,
+        joint_names: meta.joints,
+        axis_names: meta.axes,
+        controller_names: meta.controllers,
+        joint_units: meta.joint_units,
+        torque_units: meta.torque_units,
     };
     if opts.html {
         let html = index_html(&report, &resolved.description);

@@ -9,7 +9,7 @@
 //! 3. reference `q_d, qd_d, qdd_d, p_d` at `t_k`;
 //! 4. `controller.evaluate` -> `u_k` and the adaptive-state rate; saturate `u_k`;
 //! 5. check `u_k` and, when the recorder wants them for this sample
-//!    ([`Recorder::wants_summaries`]), the adaptive summaries (of the state
+//!    ([`Recorder::wants_summaries`](crate::Recorder::wants_summaries)), the adaptive summaries (of the state
 //!    that produced `u_k`, taken before step 4); a non-finite weight or gain
 //!    always shows in `u_k`, since every Gaussian is positive;
 //! 6. record the sample (summaries *before* the update);
@@ -17,7 +17,7 @@
 //! 8. integrate the plant over `[t_k, t_k + Ts]` with `u_k` held: `substeps`
 //!    steps of `Ts / substeps` of the chosen integrator.
 //!
-//! Steps 4 and 7 are one call, [`Controller::evaluate_and_step`], which the
+//! Steps 4 and 7 are one call, [`Controller::evaluate_and_step`](adaptive_ctrl::Controller::evaluate_and_step), which the
 //! NN controller fuses into a single pass over its weights (same bits as the
 //! two steps apart). So when sample `k` diverges at step 5, the adaptive
 //! state in the outcome is the one after sample `k`'s update.

@@ -15,6 +15,33 @@ use crate::trajectory::Trajectory;
 
 /// The sampled-data loop with every buffer preallocated; [`step`](Self::step)
 /// runs one sample (see the module docs for the order) without allocating.
+///
+/// ```
+/// use adaptive_ctrl::paper::{PaperVariant, controller};
+/// use robot_model::{CylindricalParams, CylindricalRobot};
+/// use sim::metrics::MetricsRecorder;
+/// use sim::plant::Plant;
+/// use sim::runner::{LoopConfig, SampledLoop, Setup, StepResult};
+/// use sim::trajectory::{JointSinusoids, SumOfSinusoids};
+///
+/// // The paper robot under the PD baseline, holding q = [0.3, 0.7, 0.1]
+/// // from 1 cm, 0.1 rad and 1 cm away, for 1,000 samples of 0.1 ms.
+/// let plant = Plant::ideal(CylindricalRobot::new(CylindricalParams::paper())?)?;
+/// let hold = JointSinusoids::new([0.3, 0.7, 0.1].map(SumOfSinusoids::constant).to_vec())?;
+/// let setup = Setup::new(&plant, &hold, &[0.31, 0.8, 0.11], &[0.0; 3]);
+/// let mut pd = controller(PaperVariant::Pd)?;
+/// let cfg = LoopConfig { n_samples: 1_000, ..LoopConfig::paper() };
+/// let mut metrics = MetricsRecorder::with_window(3, 0, cfg.n_samples, cfg.ts, 0.01);
+/// let mut lp = SampledLoop::new(&setup, &mut pd, &cfg)?;
+/// while lp.step(&mut metrics)? == StepResult::Sampled {}
+/// let m = metrics.finish(&lp.into_outcome());
+/// assert!(m.completed);
+/// // In the last 10 ms every joint error is below its initial one.
+/// for (last, first) in m.joint_max_abs_window.iter().zip([0.01, 0.1, 0.01]) {
+///     assert!(*last < first);
+/// }
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub struct SampledLoop<'a, R, C, T> {
     pub(super) ode: PlantOde<'a, R>,
     pub(super) controller: &'a mut C,

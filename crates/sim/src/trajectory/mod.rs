@@ -2,9 +2,10 @@
 //! time, and for task-space paths the desired point `p_d`.
 //!
 //! Every derivative is analytic (no finite differences): sums of sinusoids
-//! are differentiated term by term ([`sinusoid`]), task-space paths go
-//! through the robot's analytic inverse kinematics with rates ([`task`]),
-//! and the minimum-jerk profile is a quintic ([`joint`]). Joint-space
+//! are differentiated term by term ([`SumOfSinusoids`]), task-space paths go
+//! through the robot's analytic inverse kinematics with rates
+//! ([`TaskSpacePath`]), and the minimum-jerk profile is a quintic
+//! ([`MinimumJerk`]). Joint-space
 //! references need no kinematics. [`paper_path`] is the paper's circle
 //! (eqs. 32-34) exactly.
 
