@@ -12,8 +12,6 @@
 use std::fmt;
 use std::str::FromStr;
 
-use serde::{Deserialize, Serialize};
-
 use crate::SimError;
 
 /// A first-order ODE `dx/dt = f(t, x)` of fixed dimension.
@@ -179,9 +177,8 @@ impl Integrator for Euler {
     }
 }
 
-/// Which integrator a run uses (scenario files spell it `"rk4"` or `"euler"`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
+/// Which integrator a run uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum IntegratorKind {
     /// Classical RK4 (the paper scenario's plant integrator).
     #[default]
@@ -191,7 +188,7 @@ pub enum IntegratorKind {
 }
 
 impl IntegratorKind {
-    /// The lowercase name used in scenario files and on the command line.
+    /// The lowercase name: `"rk4"` or `"euler"`.
     pub fn name(self) -> &'static str {
         match self {
             Self::Rk4 => "rk4",

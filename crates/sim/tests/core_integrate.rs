@@ -11,6 +11,7 @@ mod core_support;
 use robot_model::RobotDynamics;
 use sim::integrate::{AnyIntegrator, Euler, Integrator, IntegratorKind, OdeSystem, Rk4};
 use sim::plant::{Plant, PlantOde};
+use sim::scenario::IntegratorSpec;
 
 /// `x' = f(t)`: a pure quadrature.
 struct Quad<F: Fn(f64) -> f64>(F);
@@ -150,9 +151,16 @@ fn integrator_kind_names_round_trip() {
     for kind in [IntegratorKind::Rk4, IntegratorKind::Euler] {
         let s = kind.to_string();
         assert_eq!(s.parse::<IntegratorKind>().unwrap(), kind);
-        let json = serde_json::to_string(&kind).unwrap();
-        assert_eq!(json, format!("\"{s}\""));
-        assert_eq!(serde_json::from_str::<IntegratorKind>(&json).unwrap(), kind);
+    }
+    // Scenario files spell them the same way.
+    for (spec, kind) in [
+        (IntegratorSpec::Rk4, IntegratorKind::Rk4),
+        (IntegratorSpec::Euler, IntegratorKind::Euler),
+    ] {
+        let json = serde_json::to_string(&spec).unwrap();
+        assert_eq!(json, format!("\"{kind}\""));
+        assert_eq!(serde_json::from_str::<IntegratorSpec>(&json).unwrap(), spec);
+        assert_eq!(IntegratorKind::from(spec), kind);
     }
     match "rk5".parse::<IntegratorKind>() {
         Err(sim::SimError::UnknownName { field, value, .. }) => {

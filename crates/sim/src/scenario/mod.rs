@@ -73,7 +73,6 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-pub use crate::integrate::IntegratorKind;
 pub use build::{Built, RunnerKind, ScenarioController};
 pub use controller::*;
 pub use error::ScenarioError;

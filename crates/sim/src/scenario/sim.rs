@@ -1,7 +1,28 @@
 //! `[sim]`: time discretization and run control.
 
-use super::IntegratorKind;
 use serde::{Deserialize, Serialize};
+
+use crate::integrate::IntegratorKind;
+
+/// The plant integrator, as scenario files spell it: `"rk4"` or `"euler"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum IntegratorSpec {
+    /// Classical RK4 (the paper scenario).
+    #[default]
+    Rk4,
+    /// Forward Euler (first order, for comparison).
+    Euler,
+}
+
+impl From<IntegratorSpec> for IntegratorKind {
+    fn from(s: IntegratorSpec) -> Self {
+        match s {
+            IntegratorSpec::Rk4 => IntegratorKind::Rk4,
+            IntegratorSpec::Euler => IntegratorKind::Euler,
+        }
+    }
+}
 
 /// Which loop steps the run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -34,7 +55,7 @@ pub struct SimSpec {
     /// Sampled-data or continuous-time loop. Paper: sampled.
     pub runner: RunnerSpec,
     /// Plant integrator. Paper: rk4.
-    pub integrator: IntegratorKind,
+    pub integrator: IntegratorSpec,
     /// `|q|`, `|qd|` or `|u|` above this stops the run as diverged. Default
     /// 1e6 (far above any sane state of a lab robot).
     pub divergence_limit: f64,
@@ -52,7 +73,7 @@ impl Default for SimSpec {
             log_every: 100,
             window: 10.0,
             runner: RunnerSpec::Sampled,
-            integrator: IntegratorKind::Rk4,
+            integrator: IntegratorSpec::Rk4,
             divergence_limit: 1e6,
             allow_unstable_sampling: false,
         }

@@ -318,7 +318,7 @@ pub(super) fn build(s: &Scenario) -> Result<Built, ScenarioError> {
         ts,
         substeps,
         n_samples,
-        integrator: sim.integrator,
+        integrator: sim.integrator.into(),
         divergence_limit,
     };
     loop_cfg.validate().map_err(|e| rejected("sim", e))?;
