@@ -115,7 +115,7 @@ impl CylindricalRobot {
     /// in floating point (`"inertia_min"`); [`ModelError::Negative`] for
     /// `r_b < 0`; [`ModelError::InvalidRange`] for `reach_max <= min_radius`;
     /// [`ModelError::NonFinite`] with field `"mass_upper_bound"` when `M_M`
-    /// overflows.
+    /// overflows, `"weight"` when `m_R g` does.
     pub fn new(params: CylindricalParams) -> Result<Self, ModelError> {
         let CylindricalParams {
             m_r,
@@ -161,6 +161,8 @@ impl CylindricalRobot {
         let inertia_max = inertia_const + m_r_l * reach_max + m_r * reach_max * reach_max;
         let upper = finite("mass_upper_bound", m_r.max(inertia_max))?;
         let lower = m_r.min(inertia_min);
+        // G = [0, 0, m_R g] must not overflow.
+        finite("weight", m_r * g)?;
         Ok(Self {
             params,
             inertia_const,

@@ -135,7 +135,8 @@ impl TwoLinkPlanar {
     /// smallest eigenvalue bound of `M` is not positive in floating point
     /// (`"mass_lower_bound"`, underflow with absurd parameters);
     /// [`ModelError::InvalidRange`] for `min_abs_sin_q2` outside `(0, 1)`;
-    /// [`ModelError::NonFinite`] with field `"mass_upper_bound"` on overflow.
+    /// [`ModelError::NonFinite`] with field `"mass_upper_bound"` or `"weight"` (a
+    /// gravity torque) on overflow.
     pub fn new(params: TwoLinkParams, elbow: Elbow) -> Result<Self, ModelError> {
         let TwoLinkParams {
             m1,
@@ -190,14 +191,17 @@ impl TwoLinkPlanar {
                 value: lower,
             });
         }
+        // The gravity torques must not overflow.
+        let g1 = finite("weight", g * (m1 * lc1 + m2 * l1))?;
+        let g2 = finite("weight", g * m2 * lc2)?;
         Ok(Self {
             params,
             elbow,
             alpha,
             beta,
             delta,
-            g1: g * (m1 * lc1 + m2 * l1),
-            g2: g * m2 * lc2,
+            g1,
+            g2,
             bounds: (lower, upper),
             m11_min: (alpha + 2.0 * beta).min(alpha - 2.0 * beta),
         })

@@ -69,6 +69,27 @@ fn non_finite_parameters() {
             ..
         })
     ));
+    // Overflow of the gravity force or torques.
+    assert_eq!(
+        cyl(|p| {
+            p.m_r = 1e10;
+            p.g = 1e300;
+        }),
+        Err(ModelError::NonFinite {
+            field: "weight",
+            value: f64::INFINITY
+        })
+    );
+    assert!(matches!(
+        arm(|p| {
+            p.m1 = 1e10;
+            p.g = -1e300;
+        }),
+        Err(ModelError::NonFinite {
+            field: "weight",
+            ..
+        })
+    ));
 }
 
 #[test]

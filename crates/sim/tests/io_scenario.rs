@@ -494,20 +494,40 @@ fn every_error_variant() {
 }
 
 #[test]
-fn huge_counts_and_sizes_never_panic() {
+fn huge_counts_and_sizes_are_refused_by_name_or_accepted() {
     let p = paper();
-    for expr in [
-        "sim.duration=1e15",
-        "sim.substeps=9223372036854775807",
-        "sim.log_every=9223372036854775807",
-        "controller.nn1.network.basis.n_per_input=9223372036854775807",
-        "controller.nn1.joints=[9223372036854775807]",
-        "sim.ts=5e-324",
-        "sim.window=1e308",
-        "robot.m_r=1e308",
-        "controller.nn1.k=[1e308, 1e308]",
+    // (edit, the field a refusal names; None: a valid scenario)
+    for (expr, refused) in [
+        ("sim.duration=1e15", Some("sim.duration")),
+        ("sim.substeps=9223372036854775807", Some("sim.substeps")),
+        // Logs only the last sample.
+        ("sim.log_every=9223372036854775807", None),
+        (
+            "controller.nn1.network.basis.n_per_input=9223372036854775807",
+            Some("controller.nn1.network.basis.n_per_input"),
+        ),
+        (
+            "controller.nn1.joints=[9223372036854775807]",
+            Some("controller.nn1.joints[0]"),
+        ),
+        // duration / ts overflows the sample count.
+        ("sim.ts=5e-324", Some("sim.duration")),
+        // Clamped to the run (below).
+        ("sim.window=1e308", None),
+        // The weight m_R g overflows.
+        ("robot.m_r=1e308", Some("robot")),
+        // Ts K / M_min >= 2.
+        (
+            "controller.nn1.k=[1e308, 1e308]",
+            Some("controller.nn1.k[0]"),
+        ),
     ] {
-        let _ = set(&p, &[expr]).and_then(|s| s.validate());
+        let r = set(&p, &[expr]).and_then(|s| s.validate());
+        match (r, refused) {
+            (Ok(()), None) => {}
+            (Err(e), Some(field)) => assert_eq!(field_of(&e), Some(field), "{expr}: {e}"),
+            (r, _) => panic!("{expr}: expected {refused:?}, got {r:?}"),
+        }
     }
     // A huge but valid window is clamped to the run.
     let built = set(&p, &["sim.window=1e308", "sim.duration=1"])
