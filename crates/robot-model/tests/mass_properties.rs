@@ -91,14 +91,18 @@ fn check_prop_two<R: RobotDynamics>(robot: &R, q: &[f64], qd: &[f64]) -> Result<
             );
         }
     }
-    // C qd = h.
+    // C qd = h, to rounding: relative to the terms of the product, and to
+    // |M| qd^2 for the cancellation inside the entries of C and h (the
+    // cylinder's I' = m_R (2 gamma - L) vanishes at gamma = L / 2).
     let mut h = vec![0.0; n];
     robot.h(q, qd, &mut h);
+    let qd_max = qd.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let cancel = 1e-15 * (1.0 + mat_norm_max(&mass(robot, q))) * qd_max * qd_max;
     for i in 0..n {
         let cqd: f64 = (0..n).map(|j| c[(i, j)] * qd[j]).sum();
         let scale: f64 = (0..n).map(|j| (c[(i, j)] * qd[j]).abs()).sum();
         prop_assert!(
-            (cqd - h[i]).abs() <= 1e-13 * (1e-300 + scale),
+            (cqd - h[i]).abs() <= 1e-13 * scale + cancel,
             "C qd = {} but h = {} (row {})",
             cqd,
             h[i],

@@ -13,6 +13,11 @@
 // Elementary functions come from `libm`, never the C library (clippy.toml).
 #![deny(clippy::disallowed_methods)]
 
+mod error;
+pub mod estimate;
 pub mod output;
+pub mod progress;
 
-pub use output::{RunOptions, RunReport, run_scenario};
+pub use error::RunError;
+pub use estimate::{Estimate, Limits};
+pub use output::{Prepared, ProgressMode, RunOptions, RunReport, prepare, run_scenario};

@@ -1,19 +1,23 @@
 //! The `sim` command-line tool: run, list and show scenarios.
 //!
-//! A thin layer over the library (`sim::registry`, `sim::scenario`,
-//! `sim::output`). Exit codes: 0 success, 1 run failure or divergence,
-//! 2 bad usage or invalid scenario.
+//! A thin layer over the libraries (`sim::registry`, `sim::scenario`,
+//! `sim_cli::output`). Exit codes: 0 success, 1 run failure or divergence,
+//! 2 bad usage, invalid scenario or a run above the limits, 130 interrupted
+//! (SIGINT or SIGTERM: the run stops at the next sample and writes its
+//! outputs up to there; a second signal ends the process at once).
 
 // Elementary functions come from `libm`, never the C library (clippy.toml).
 #![deny(clippy::disallowed_methods)]
 
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
 
 use clap::{Args, Parser, Subcommand};
 use sim::scenario::VariantName;
 use sim::{Scenario, SimError, registry};
-use sim_cli::{RunOptions, run_scenario};
+use sim_cli::{ProgressMode, RunError, RunOptions, prepare};
 
 /// Simulate neural-network adaptive control of robot manipulators.
 ///
@@ -77,6 +81,15 @@ struct RunArgs {
     /// bits, in less wall time.
     #[arg(long)]
     single_thread: bool,
+    /// Show a progress bar on stderr (only ever drawn on a terminal): `auto`
+    /// for runs estimated to take more than 2 s, `always`, or `never`.
+    /// `--quiet` implies `never`.
+    #[arg(long, value_name = "WHEN", default_value = "auto", value_parser = ["auto", "always", "never"])]
+    progress: String,
+    /// Run even above the limits of the estimate made before the first step
+    /// (10^10 samples, 10 GB of output).
+    #[arg(long)]
+    allow_large: bool,
 }
 
 #[derive(Args, Debug)]
@@ -89,10 +102,21 @@ struct ShowArgs {
 
 /// A failure and its exit code.
 enum Failure {
-    /// Bad usage or invalid scenario: exit 2.
+    /// Bad usage, invalid scenario or a run above the limits: exit 2.
     Invalid(String),
     /// The run failed (I/O) or diverged: exit 1.
     Run(String),
+    /// The run was interrupted: exit 130.
+    Interrupted(String),
+}
+
+impl From<RunError> for Failure {
+    fn from(e: RunError) -> Self {
+        match e {
+            RunError::Sim(e) => e.into(),
+            other => Failure::Invalid(other.to_string()),
+        }
+    }
 }
 
 impl From<sim::ScenarioError> for Failure {
@@ -126,6 +150,7 @@ fn run(args: &RunArgs) -> Result<(), Failure> {
     if args.portable {
         rbf_net::accel::set_vector_kernels(false);
     }
+    let defaults = RunOptions::default();
     let opts = RunOptions {
         out_dir: args.out.clone(),
         figures: !args.no_figures,
@@ -133,10 +158,25 @@ fn run(args: &RunArgs) -> Result<(), Failure> {
         pipeline: if args.single_thread {
             None
         } else {
-            RunOptions::default().pipeline
+            defaults.pipeline
         },
+        limits: if args.allow_large {
+            None
+        } else {
+            defaults.limits
+        },
+        progress: match (args.quiet, args.progress.as_str()) {
+            (true, _) | (_, "never") => ProgressMode::Never,
+            (_, "always") => ProgressMode::Always,
+            _ => ProgressMode::Auto,
+        },
+        stop: Some(stop_on_signals()?),
     };
-    let report = run_scenario(&scenario, &opts)?;
+    let prepared = prepare(&scenario, &opts)?;
+    if !args.quiet {
+        eprintln!("{}: {}", prepared.name(), prepared.estimate());
+    }
+    let report = prepared.run(&opts)?;
     if args.quiet {
         println!("{}", report.out_dir.display());
     } else {
@@ -148,6 +188,13 @@ fn run(args: &RunArgs) -> Result<(), Failure> {
     }
     if report.completed() {
         Ok(())
+    } else if report.interrupted() {
+        Err(Failure::Interrupted(format!(
+            "scenario `{}` interrupted at t = {} s; its outputs up to then are in {}",
+            report.name,
+            report.outcome.t_end,
+            report.out_dir.display()
+        )))
     } else {
         Err(Failure::Run(format!(
             "scenario `{}` diverged (see {})",
@@ -155,6 +202,21 @@ fn run(args: &RunArgs) -> Result<(), Failure> {
             report.out_dir.join("summary.json").display()
         )))
     }
+}
+
+/// A flag that SIGINT and SIGTERM raise; a second signal, with the flag
+/// already raised, ends the process with 130 at once.
+fn stop_on_signals() -> Result<Arc<AtomicBool>, Failure> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let flag = Arc::new(AtomicBool::new(false));
+    for sig in [SIGINT, SIGTERM] {
+        // Registered first, so that it sees the flag before the second
+        // registration raises it: it fires only from the second signal on.
+        signal_hook::flag::register_conditional_shutdown(sig, 130, Arc::clone(&flag))
+            .and_then(|_| signal_hook::flag::register(sig, Arc::clone(&flag)))
+            .map_err(|e| Failure::Run(format!("cannot handle signal {sig}: {e}")))?;
+    }
+    Ok(flag)
 }
 
 fn list() -> Result<(), Failure> {
@@ -185,6 +247,8 @@ fn main() -> ExitCode {
             quiet: false,
             portable: false,
             single_thread: false,
+            allow_large: false,
+            progress: "auto".into(),
         }),
         Some(Command::Run(args)) => run(args),
         Some(Command::List) => list(),
@@ -199,6 +263,10 @@ fn main() -> ExitCode {
         Err(Failure::Run(msg)) => {
             eprintln!("error: {msg}");
             ExitCode::from(1)
+        }
+        Err(Failure::Interrupted(msg)) => {
+            eprintln!("{msg}");
+            ExitCode::from(130)
         }
     }
 }

@@ -7,26 +7,20 @@
 
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
+
+mod support;
 
 use sim::registry;
 use sim::scenario::Scenario;
+use support::stderr;
 
 fn work_dir(test: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("io_cli")
-        .join(test);
-    let _ = fs::remove_dir_all(&d);
-    fs::create_dir_all(&d).unwrap();
-    d
+    support::work_dir("io_cli", test)
 }
 
 fn sim(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sim"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run the sim binary")
+    support::sim_in(dir, args)
 }
 
 fn code(o: &Output) -> i32 {
@@ -35,10 +29,6 @@ fn code(o: &Output) -> i32 {
 
 fn stdout(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 fn summary(dir: &Path) -> serde_json::Value {

@@ -1,5 +1,6 @@
 //! Law checked: once warmed up, the CSV time-series recorder writes a row
-//! (and skips a non-logged sample) without heap allocation. A counting global allocator (crate `alloc-count`, installed in this test target)
+//! (and skips a non-logged sample), and the progress counter counts it,
+//! without heap allocation. A counting global allocator (crate `alloc-count`, installed in this test target)
 //! counts allocations made by this thread while the measured code runs; a
 //! deliberate allocation shows the counter works.
 
@@ -8,6 +9,7 @@ use std::path::Path;
 use adaptive_ctrl::AdaptiveSummary;
 use sim::{Recorder, SampleRecord};
 use sim_cli::output::timeseries::{Columns, CsvRecorder};
+use sim_cli::progress::ProgressCounter;
 
 use alloc_count::count_allocs;
 
@@ -29,7 +31,9 @@ fn csv_row_does_not_allocate() {
     std::fs::create_dir_all(&dir).unwrap();
     let names = vec!["nn1".to_string(), "nn2".to_string()];
     let columns = Columns::new(&["gamma", "psi", "z"], &["x", "y", "z"], &names);
-    let mut csv = CsvRecorder::create(&dir.join("t.csv"), columns, 2).unwrap();
+    let csv = CsvRecorder::create(&dir.join("t.csv"), columns, 2).unwrap();
+    let counter = ProgressCounter::default();
+    let mut rec_pair = (csv, counter.clone());
     let v = [0.123_456_789_012_345_6, -1.5e-7, 3.0];
     let summaries = [AdaptiveSummary::default(); 2];
     let rec = |k: u64| SampleRecord {
@@ -47,14 +51,15 @@ fn csv_row_does_not_allocate() {
     };
     // Warm up: the line buffer reaches its size.
     for k in 0..10 {
-        csv.record(&rec(k)).unwrap();
+        rec_pair.record(&rec(k)).unwrap();
     }
     let n = count_allocs(|| {
         for k in 10..1010 {
-            csv.record(&rec(k)).unwrap();
+            rec_pair.record(&rec(k)).unwrap();
         }
     });
     assert_eq!(n, 0, "{n} allocations in 1000 samples");
-    assert_eq!(csv.rows(), 505);
+    let (csv, _) = rec_pair;
+    assert_eq!((csv.rows(), counter.get()), (505, 1010));
     csv.commit().unwrap();
 }

@@ -219,7 +219,7 @@ fn invalid_scenario_writes_nothing() {
     let s = registry::scenario("paper").unwrap().with_duration(-1.0);
     assert!(matches!(
         run_scenario(&s, &opts(&dir, true)),
-        Err(sim::SimError::Scenario(_))
+        Err(sim_cli::RunError::Sim(sim::SimError::Scenario(_)))
     ));
     assert!(!dir.exists());
 }

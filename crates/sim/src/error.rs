@@ -13,6 +13,17 @@ pub enum SimError {
     /// I/O failure.
     #[error("I/O error: {0}")]
     Io(#[from] std::io::Error),
+    /// A file operation failed (e.g. a recorder's output file).
+    #[error("cannot {op} `{}`: {source}", path.display())]
+    File {
+        /// What was being done: `"create"`, `"write"`, `"rename"`, ...
+        op: &'static str,
+        /// The file or folder.
+        path: std::path::PathBuf,
+        /// The operating system's reason.
+        #[source]
+        source: std::io::Error,
+    },
     /// A scalar parameter is out of its admissible range (or not finite).
     #[error("invalid parameter `{field}` = {value}: {reason}")]
     InvalidParameter {

@@ -139,6 +139,7 @@ impl MetricsRecorder {
         let (completed, diverged_reason) = match &outcome.status {
             RunStatus::Completed => (true, None),
             RunStatus::Diverged { reason, .. } => (false, Some(reason.clone())),
+            RunStatus::Interrupted { .. } => (false, None),
         };
         Metrics {
             completed,

@@ -11,9 +11,11 @@
 
 mod core_support;
 
+use std::sync::atomic::AtomicBool;
+
 use adaptive_ctrl::AdaptiveSummary;
 use adaptive_ctrl::paper::{PaperVariant, controller};
-use core_support::{FailingRecorder, ProbePd, Row, VecRecorder, at_rest, paper_robot};
+use core_support::{FailingRecorder, ProbePd, RaiseAt, Row, VecRecorder, at_rest, paper_robot};
 use robot_model::{CylindricalParams, CylindricalRobot};
 use sim::integrate::IntegratorKind;
 use sim::plant::{Noise, PayloadChange, Plant, PlantEffects};
@@ -482,4 +484,41 @@ fn a_panic_on_the_worker_reaches_the_caller() {
         .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
         .unwrap_or_default();
     assert!(msg.contains("k = 100"), "{msg}");
+}
+
+#[test]
+fn a_stop_flag_ends_the_two_thread_run_after_a_prefix_of_the_records() {
+    let (plant, path) = paper_setup(false);
+    let cfg = LoopConfig {
+        n_samples: 20_000,
+        ..LoopConfig::paper()
+    };
+    let mut c1 = controller(PaperVariant::Nn).unwrap();
+    let mut r1 = Keep::new(7);
+    SampledLoop::new(&at_rest(&plant, &path, &Q0), &mut c1, &cfg)
+        .unwrap()
+        .run(&mut r1)
+        .unwrap();
+    for shape in [Pipeline::default(), Pipeline { chunk: 1, depth: 2 }] {
+        let flag = AtomicBool::new(false);
+        let mut rec = RaiseAt {
+            inner: Keep::new(7),
+            flag: &flag,
+            at: 3_000,
+        };
+        let mut c2 = controller(PaperVariant::Nn).unwrap();
+        let mut lp = SampledLoop::new(&at_rest(&plant, &path, &Q0), &mut c2, &cfg).unwrap();
+        lp.stop_when(&flag);
+        let out = lp.run_pipelined(&mut rec, &shape).unwrap();
+        // The calling thread sees the flag a few samples after the worker
+        // raised it: it stops there, every sample before recorded.
+        let RunStatus::Interrupted { k, t } = out.status else {
+            panic!("{shape:?}: {:?}", out.status)
+        };
+        assert!(k > 3_000 && k < cfg.n_samples, "{shape:?}: k = {k}");
+        assert_eq!((t, out.samples_run), (k as f64 * cfg.ts, k), "{shape:?}");
+        let rows = &rec.inner.rows.rows;
+        assert_eq!(rows.len() as u64, k, "{shape:?}");
+        same_rows(rows, &r1.rows.rows[..k as usize], &format!("{shape:?}"));
+    }
 }

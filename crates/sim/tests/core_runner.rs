@@ -13,14 +13,16 @@
 
 mod core_support;
 
+use std::sync::atomic::AtomicBool;
+
 use adaptive_ctrl::Controller;
-use core_support::{FailingRecorder, ProbePd, Row, VecRecorder, at_rest, paper_robot};
+use core_support::{FailingRecorder, ProbePd, RaiseAt, Row, VecRecorder, at_rest, paper_robot};
 use robot_model::{CylindricalParams, CylindricalRobot, Kinematics};
 use sim::integrate::IntegratorKind;
 use sim::plant::{Noise, PayloadChange, Plant, PlantEffects};
 use sim::runner::{
-    LoopConfig, RunOutcome, RunStatus, SampledLoop, Setup, StepResult, TaskSpace, run_continuous,
-    run_sampled,
+    ContinuousLoop, LoopConfig, RunOutcome, RunStatus, SampledLoop, Setup, StepResult, TaskSpace,
+    run_continuous, run_sampled,
 };
 use sim::trajectory::{JointSinusoids, SumOfSinusoids, TaskSpacePath, Wave, paper_path};
 use sim::{Recorder, SampleRecord, SimError};
@@ -700,4 +702,59 @@ fn summaries_are_computed_only_for_samples_whose_recorder_wants_them() {
     };
     run_with(Loop::Sampled);
     run_with(Loop::Continuous);
+}
+
+#[test]
+fn a_raised_stop_flag_ends_the_run_before_the_next_sample() {
+    let plant = Plant::ideal(paper_robot()).unwrap();
+    let path = joint_path();
+    let s = at_rest(&plant, &path, &Q0);
+    let c = cfg(1e-3, 100);
+    let (full, all_rows) = run(Loop::Sampled, &s, &mut ProbePd::new(3, 10.0, 20.0), &c).unwrap();
+    for loop_ in [Loop::Sampled, Loop::Continuous] {
+        let flag = AtomicBool::new(false);
+        let mut rec = RaiseAt {
+            inner: VecRecorder::default(),
+            flag: &flag,
+            at: 41,
+        };
+        let mut ctrl = ProbePd::new(3, 10.0, 20.0);
+        let out = match loop_ {
+            Loop::Sampled => {
+                let mut lp = SampledLoop::new(&s, &mut ctrl, &c).unwrap();
+                lp.stop_when(&flag);
+                lp.run(&mut rec)
+            }
+            Loop::Continuous => {
+                let mut lp = ContinuousLoop::new(&s, &mut ctrl, &c).unwrap();
+                lp.stop_when(&flag);
+                lp.run(&mut rec)
+            }
+        }
+        .unwrap();
+        assert_eq!(
+            out.status,
+            RunStatus::Interrupted {
+                k: 42,
+                t: 42.0 * 1e-3
+            },
+            "{loop_:?}"
+        );
+        assert_eq!((out.samples_run, out.t_end), (42, 42.0 * 1e-3));
+        assert_eq!(rec.inner.rows.len(), 42);
+        if let Loop::Sampled = loop_ {
+            // The same samples as the uninterrupted run, and its state at t_42.
+            assert_eq!(rec.inner.rows[..], all_rows[..42]);
+            assert_eq!(out.q, all_rows[42].q);
+        }
+    }
+    // A flag that stays down changes nothing.
+    let flag = AtomicBool::new(false);
+    let mut ctrl = ProbePd::new(3, 10.0, 20.0);
+    let mut lp = SampledLoop::new(&s, &mut ctrl, &c).unwrap();
+    lp.stop_when(&flag);
+    let mut rec = VecRecorder::default();
+    let out = lp.run(&mut rec).unwrap();
+    assert_eq!((out.status, out.q), (RunStatus::Completed, full.q));
+    assert_eq!(rec.rows, all_rows);
 }

@@ -7,7 +7,6 @@
 //! diverging run leaves a valid CSV of complete, finite rows.
 
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use crate::output::atomic::AtomicFile;
@@ -59,6 +58,16 @@ impl Columns {
     /// Column names, in order.
     pub fn names(&self) -> &[String] {
         &self.names
+    }
+
+    /// Number of joints of the layout.
+    pub fn dof(&self) -> usize {
+        self.dof
+    }
+
+    /// Dimension of the task space of the layout.
+    pub fn task_dim(&self) -> usize {
+        self.task_dim
     }
 
     /// Number of columns.
@@ -132,33 +141,83 @@ pub fn push_f64(buf: &mut String, v: f64) {
     };
 }
 
-/// Writes `timeseries.csv` as the run goes (atomically: the file appears
-/// when [`commit`](Self::commit) is called, also after a divergence).
-#[derive(Debug)]
-pub struct CsvRecorder {
-    file: AtomicFile,
+/// Formats the logged rows of a run as CSV lines (the header first).
+#[derive(Debug, Clone)]
+pub struct CsvLines {
     columns: Columns,
     row: Vec<f64>,
     line: String,
     log_every: u64,
-    rows: u64,
     skipped: u64,
+}
+
+impl CsvLines {
+    /// Lines of `columns`, one every `log_every` samples (plus the last).
+    pub fn new(columns: Columns, log_every: u64) -> Self {
+        Self {
+            row: vec![0.0; columns.len()],
+            line: String::with_capacity(32 * columns.len()),
+            columns,
+            log_every,
+            skipped: 0,
+        }
+    }
+
+    /// The header line, with its newline.
+    pub fn header(&self) -> String {
+        let mut h = self.columns.names().join(",");
+        h.push('\n');
+        h
+    }
+
+    /// Sample `s`'s line with its newline, if it is a logged row and every
+    /// value in it is finite (a logged row that is not counts as skipped).
+    /// Does not allocate.
+    pub fn line(&mut self, s: &SampleRecord<'_>) -> Option<&str> {
+        if !is_logged(s.k, s.n_samples, self.log_every) {
+            return None;
+        }
+        if !self.columns.fill(s, &mut self.row) {
+            self.skipped += 1;
+            return None;
+        }
+        self.line.clear();
+        for (i, &v) in self.row.iter().enumerate() {
+            if i > 0 {
+                self.line.push(',');
+            }
+            push_f64(&mut self.line, v);
+        }
+        self.line.push('\n');
+        Some(&self.line)
+    }
+
+    /// Whether sample `k` of `n_samples` is a logged row.
+    pub fn is_logged(&self, k: u64, n_samples: u64) -> bool {
+        is_logged(k, n_samples, self.log_every)
+    }
+}
+
+/// Writes `timeseries.csv` as the run goes (atomically: the file appears
+/// when [`commit`](Self::commit) is called, also after a divergence or an
+/// interruption).
+#[derive(Debug)]
+pub struct CsvRecorder {
+    file: AtomicFile,
+    lines: CsvLines,
+    rows: u64,
 }
 
 impl CsvRecorder {
     /// Create the file and write the header.
     pub fn create(path: &Path, columns: Columns, log_every: u64) -> Result<Self, SimError> {
+        let lines = CsvLines::new(columns, log_every);
         let mut file = AtomicFile::create(path)?;
-        let header = columns.names().join(",");
-        writeln!(file.writer(), "{header}")?;
+        file.write_all(lines.header().as_bytes())?;
         Ok(Self {
             file,
-            row: vec![0.0; columns.len()],
-            line: String::with_capacity(32 * columns.len()),
-            columns,
-            log_every,
+            lines,
             rows: 0,
-            skipped: 0,
         })
     }
 
@@ -169,38 +228,66 @@ impl CsvRecorder {
 
     /// Logged samples dropped because a value was not finite.
     pub fn skipped(&self) -> u64 {
-        self.skipped
+        self.lines.skipped
     }
 
     /// Flush and move the file into place.
     pub fn commit(self) -> Result<PathBuf, SimError> {
-        Ok(self.file.commit()?)
+        self.file.commit()
     }
 }
 
 impl Recorder for CsvRecorder {
     fn wants_summaries(&self, k: u64, n_samples: u64) -> bool {
-        is_logged(k, n_samples, self.log_every)
+        self.lines.is_logged(k, n_samples)
     }
 
     fn record(&mut self, s: &SampleRecord<'_>) -> Result<(), SimError> {
-        if !is_logged(s.k, s.n_samples, self.log_every) {
-            return Ok(());
+        if let Some(line) = self.lines.line(s) {
+            self.file.write_all(line.as_bytes())?;
+            self.rows += 1;
         }
-        if !self.columns.fill(s, &mut self.row) {
-            self.skipped += 1;
-            return Ok(());
+        Ok(())
+    }
+}
+
+/// Formats the rows as [`CsvRecorder`] does and counts them and their
+/// bytes, writing nothing (the trial run of an estimate).
+#[derive(Debug, Clone)]
+pub struct CsvSizer {
+    lines: CsvLines,
+    /// Rows formatted.
+    pub rows: u64,
+    /// Their bytes, newlines included.
+    pub bytes: u64,
+}
+
+impl CsvSizer {
+    /// A sizer for the rows of `columns` every `log_every` samples.
+    pub fn new(columns: Columns, log_every: u64) -> Self {
+        Self {
+            lines: CsvLines::new(columns, log_every),
+            rows: 0,
+            bytes: 0,
         }
-        self.line.clear();
-        for (i, &v) in self.row.iter().enumerate() {
-            if i > 0 {
-                self.line.push(',');
-            }
-            push_f64(&mut self.line, v);
+    }
+
+    /// The header's bytes.
+    pub fn header_bytes(&self) -> u64 {
+        self.lines.header().len() as u64
+    }
+}
+
+impl Recorder for CsvSizer {
+    fn wants_summaries(&self, k: u64, n_samples: u64) -> bool {
+        self.lines.is_logged(k, n_samples)
+    }
+
+    fn record(&mut self, s: &SampleRecord<'_>) -> Result<(), SimError> {
+        if let Some(line) = self.lines.line(s) {
+            self.bytes += line.len() as u64;
+            self.rows += 1;
         }
-        self.line.push('\n');
-        self.file.writer().write_all(self.line.as_bytes())?;
-        self.rows += 1;
         Ok(())
     }
 }

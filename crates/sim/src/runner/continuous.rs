@@ -1,6 +1,8 @@
 //! The continuous-time loop (module docs of [`runner`](super)): the
 //! controller inside the right-hand side of one closed-loop ODE.
 
+use std::sync::atomic::AtomicBool;
+
 use adaptive_ctrl::{AdaptiveSummary, Controller, Measurement, Reference};
 use robot_model::RobotDynamics;
 
@@ -105,7 +107,7 @@ pub struct ContinuousLoop<'a, R, C, T> {
     x: Vec<f64>,
     rate: Vec<f64>,
     zeros: Vec<f64>,
-    progress: Progress,
+    progress: Progress<'a>,
 }
 
 impl<'a, R, C, T> ContinuousLoop<'a, R, C, T>
@@ -163,6 +165,12 @@ where
         self.progress.status.as_ref()
     }
 
+    /// End the run, with [`RunStatus::Interrupted`], before the first sample
+    /// at which `flag` is found raised (it is read once per sample).
+    pub fn stop_when(&mut self, flag: &'a AtomicBool) {
+        self.progress.stop = Some(flag);
+    }
+
     /// Record sample `k` and integrate the closed loop over `[t_k, t_k + Ts]`.
     pub fn step<Rec: Recorder + ?Sized>(
         &mut self,
@@ -188,6 +196,9 @@ where
                 return Ok(self.progress.diverge(t, r));
             }
             return Ok(self.progress.complete());
+        }
+        if self.progress.stop_requested() {
+            return Ok(self.progress.interrupt(t));
         }
         // Noise drawn at t_k, held over the interval.
         if let Some(src) = &mut self.noise {

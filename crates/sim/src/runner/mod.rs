@@ -156,6 +156,14 @@ pub enum RunStatus {
         /// Which quantity and its value, e.g. `"qd[1] = inf"`.
         reason: String,
     },
+    /// The stop flag of the loop was raised (e.g. by Ctrl-C): the run ended
+    /// before sample `k`, after recording samples `0..k`.
+    Interrupted {
+        /// The first sample not run.
+        k: u64,
+        /// `t_k` (s), the time of the final plant state.
+        t: f64,
+    },
 }
 
 /// The result of a run.

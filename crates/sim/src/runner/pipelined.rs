@@ -461,6 +461,11 @@ where
             for j in 0..c.len {
                 let k = self.progress.k;
                 let t = k as f64 * self.cfg.ts;
+                if self.progress.stop_requested() {
+                    self.progress.interrupt(t);
+                    finished = true;
+                    break;
+                }
                 if let Some(r) = self.check_state() {
                     self.progress.diverge(t, r);
                     finished = true;

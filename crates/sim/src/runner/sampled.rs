@@ -1,5 +1,7 @@
 //! The sampled-data loop (module docs of [`runner`](super), steps 1-8).
 
+use std::sync::atomic::AtomicBool;
+
 use adaptive_ctrl::{AdaptiveSummary, Controller, Measurement, Reference, Sample};
 use robot_model::RobotDynamics;
 
@@ -56,7 +58,7 @@ pub struct SampledLoop<'a, R, C, T> {
     pub(super) state: Vec<f64>,
     pub(super) rate: Vec<f64>,
     pub(super) buf: Buffers,
-    pub(super) progress: Progress,
+    pub(super) progress: Progress<'a>,
     pub(super) record_summaries: bool,
 }
 
@@ -123,6 +125,12 @@ where
         self.progress.status.as_ref()
     }
 
+    /// End the run, with [`RunStatus::Interrupted`], before the first sample
+    /// at which `flag` is found raised (it is read once per sample).
+    pub fn stop_when(&mut self, flag: &'a AtomicBool) {
+        self.progress.stop = Some(flag);
+    }
+
     /// Whether every sample computes the adaptive summaries for the record
     /// (default `true`). A recorder that ignores them (e.g.
     /// [`MetricsRecorder`](crate::metrics::MetricsRecorder), which takes the
@@ -149,6 +157,9 @@ where
         let t = k as f64 * self.cfg.ts;
         if k == self.cfg.n_samples {
             return Ok(self.finish(t));
+        }
+        if self.progress.stop_requested() {
+            return Ok(self.progress.interrupt(t));
         }
         // 1. plant state.
         if let Some(r) = self.check_state() {

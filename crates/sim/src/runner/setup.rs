@@ -1,6 +1,8 @@
 //! What a run simulates ([`Setup`]), validated once, and what both loops
 //! build from it: buffers, the noise source and the progress of the run.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use adaptive_ctrl::{AdaptiveSummary, Controller};
 use robot_model::RobotDynamics;
 
@@ -157,15 +159,29 @@ impl Buffers {
     }
 }
 
-/// How far a run is: the next sample, how it ended, how many were recorded.
+/// How far a run is: the next sample, how it ended, how many were
+/// recorded, and the flag that stops it.
 #[derive(Debug, Default)]
-pub(super) struct Progress {
+pub(super) struct Progress<'a> {
     pub(super) k: u64,
     pub(super) status: Option<RunStatus>,
     pub(super) samples_run: u64,
+    pub(super) stop: Option<&'a AtomicBool>,
 }
 
-impl Progress {
+impl Progress<'_> {
+    /// Whether the stop flag is raised (one relaxed load per sample).
+    #[inline(always)]
+    pub(super) fn stop_requested(&self) -> bool {
+        self.stop.is_some_and(|f| f.load(Ordering::Relaxed))
+    }
+
+    /// End the run before sample `k`, at time `t`, on request.
+    pub(super) fn interrupt(&mut self, t: f64) -> StepResult {
+        self.status = Some(RunStatus::Interrupted { k: self.k, t });
+        StepResult::Finished
+    }
+
     /// End the run at sample `k`, time `t`, for `reason`.
     pub(super) fn diverge(&mut self, t: f64, reason: String) -> StepResult {
         self.status = Some(RunStatus::Diverged {
@@ -192,7 +208,7 @@ impl Progress {
     ) -> RunOutcome {
         let status = self.status.unwrap_or(RunStatus::Completed);
         let t_end = match &status {
-            RunStatus::Diverged { t, .. } => *t,
+            RunStatus::Diverged { t, .. } | RunStatus::Interrupted { t, .. } => *t,
             RunStatus::Completed => self.k as f64 * ts,
         };
         let (q, qd) = x.split_at(x.len() / 2);

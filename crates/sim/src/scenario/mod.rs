@@ -73,7 +73,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-pub use build::{Built, RunnerKind, ScenarioController};
+pub use build::{Built, RunControl, RunnerKind, ScenarioController};
 pub use controller::*;
 pub use error::ScenarioError;
 pub use plant::*;

@@ -169,3 +169,22 @@ impl Recorder for FailingRecorder {
 pub fn close(a: f64, b: f64, rel: f64, abs: f64) -> bool {
     (a - b).abs() <= rel * b.abs() + abs
 }
+
+/// Passes every sample to `inner` and raises `flag` when it records sample `at`.
+pub struct RaiseAt<'a, R> {
+    pub inner: R,
+    pub flag: &'a std::sync::atomic::AtomicBool,
+    pub at: u64,
+}
+
+impl<R: Recorder> Recorder for RaiseAt<'_, R> {
+    fn record(&mut self, s: &SampleRecord<'_>) -> Result<(), SimError> {
+        if s.k == self.at {
+            self.flag.store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+        self.inner.record(s)
+    }
+    fn wants_summaries(&self, k: u64, n_samples: u64) -> bool {
+        self.inner.wants_summaries(k, n_samples)
+    }
+}

@@ -1,6 +1,8 @@
 //! From a [`Scenario`] to the core objects: resolution of defaults and
 //! validation of every value before any step.
 
+use std::sync::atomic::AtomicBool;
+
 mod controller;
 mod network;
 mod plant;
@@ -30,7 +32,7 @@ use crate::SimError;
 use crate::plant::{Disturbance, Friction, Noise, PayloadChange, Plant, PlantEffects};
 use crate::robot::AnyRobot;
 use crate::runner::{
-    LoopConfig, Pipeline, RunOutcome, SampledLoop, Setup, TaskSpace, run_continuous,
+    ContinuousLoop, LoopConfig, Pipeline, RunOutcome, SampledLoop, Setup, TaskSpace, run_continuous,
 };
 use crate::trajectory::{
     AnyTrajectory, JointSinusoids, MinimumJerk, SinusoidTerm, SumOfSinusoids, TaskSpacePath,
@@ -43,6 +45,15 @@ pub type ScenarioController = Decentralized<NnAdaptive<AnyBasis, AnyLaw>>;
 
 /// Which loop a run uses (alias of the file's [`RunnerSpec`]).
 pub type RunnerKind = RunnerSpec;
+
+/// How [`Built::run_with`] runs a scenario.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct RunControl<'a> {
+    /// The sampled loop on two threads with this pipeline (`None`: one thread).
+    pub pipeline: Option<Pipeline>,
+    /// End the run before the first sample at which this flag is raised.
+    pub stop: Option<&'a AtomicBool>,
+}
 
 /// A validated scenario: everything the runner needs, built.
 pub struct Built {
@@ -96,8 +107,8 @@ impl Built {
         robot_model::Kinematics::axis_names(self.plant.robot())
     }
 
-    /// Run the scenario's loop (sampled or continuous), handing every sample
-    /// to `recorder`.
+    /// Run the scenario's loop (sampled or continuous) on this thread,
+    /// handing every sample to `recorder`.
     pub fn run<Rec: crate::Recorder>(
         &mut self,
         recorder: &mut Rec,
@@ -110,21 +121,38 @@ impl Built {
         }
     }
 
-    /// [`run`](Self::run), with the sampled loop's references and recording
-    /// on a worker thread ([`SampledLoop::run_pipelined`]: the same records,
-    /// outcome and errors). The continuous loop evaluates the reference
-    /// inside the integrator's stages and runs on the calling thread alone.
-    pub fn run_pipelined<Rec: crate::Recorder + Send>(
+    /// [`run`](Self::run) as `control` says: the sampled loop's references
+    /// and recording on a worker thread when it gives a pipeline
+    /// ([`SampledLoop::run_pipelined`]: the same records, outcome and
+    /// errors; the continuous loop evaluates the reference inside the
+    /// integrator's stages and runs on this thread alone), and an end with
+    /// [`RunStatus::Interrupted`](crate::runner::RunStatus::Interrupted)
+    /// once its stop flag is raised.
+    pub fn run_with<Rec: crate::Recorder + Send>(
         &mut self,
         recorder: &mut Rec,
-        pipeline: &Pipeline,
+        control: &RunControl<'_>,
     ) -> Result<RunOutcome, SimError> {
-        match self.runner {
+        let runner = self.runner;
+        let (setup, controller, cfg) = self.parts();
+        match runner {
             RunnerSpec::Sampled => {
-                let (setup, controller, cfg) = self.parts();
-                SampledLoop::new(&setup, controller, cfg)?.run_pipelined(recorder, pipeline)
+                let mut lp = SampledLoop::new(&setup, controller, cfg)?;
+                if let Some(flag) = control.stop {
+                    lp.stop_when(flag);
+                }
+                match &control.pipeline {
+                    Some(p) => lp.run_pipelined(recorder, p),
+                    None => lp.run(recorder),
+                }
             }
-            RunnerSpec::Continuous => self.run(recorder),
+            RunnerSpec::Continuous => {
+                let mut lp = ContinuousLoop::new(&setup, controller, cfg)?;
+                if let Some(flag) = control.stop {
+                    lp.stop_when(flag);
+                }
+                lp.run(recorder)
+            }
         }
     }
 
