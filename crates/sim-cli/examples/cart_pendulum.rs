@@ -88,14 +88,14 @@ fn main() -> Result<(), Box<dyn Error>> {
         l: 0.5,
         g: 9.81,
     };
-    // Sampled-data bound Ts K / M_min,i < 2: with K = 100 and the smallest
-    // diagonal inertia m l^2 = 0.05 kg m^2, Ts must stay below 1 ms.
-    let mut diag = [0.0; 2];
-    robot.mass_diagonal_lower_bounds(&mut diag);
+    // The sampled-data bound: Ts K / lambda_min(M) < 2 (M is coupled, so
+    // its smallest eigenvalue, not its diagonal, sets the limit). With
+    // K = 100 and lambda_min >= 0.04 kg m^2, Ts must stay below 0.8 ms.
     let gains = PaperGains::PAPER;
     let ts = 1e-4;
-    let ratio = ts * gains.k / diag[1];
-    println!("Ts K / M_min = {ratio:.2} (must be < 2)");
+    let ratio = ts * gains.k / robot.mass_bounds().0;
+    println!("Ts K / lambda_min(M) <= {ratio:.2} (must be < 2)");
+    assert!(ratio < 2.0);
 
     let plant = Plant::ideal(robot)?;
     // Cart: 0.2 m swings every 5 s; pendulum: 0.4 rad every 3 s, around hanging.
