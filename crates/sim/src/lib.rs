@@ -16,6 +16,7 @@
 #![deny(clippy::disallowed_methods)]
 
 pub mod error;
+pub mod headline;
 pub mod integrate;
 pub mod metrics;
 pub mod plant;
