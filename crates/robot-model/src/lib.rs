@@ -32,6 +32,7 @@ mod dynamics;
 mod error;
 mod joint;
 mod kinematics;
+mod scaled;
 mod two_link;
 pub mod urdf;
 
@@ -47,5 +48,6 @@ pub use dynamics::{
 pub use error::ModelError;
 pub use joint::{Joint, JointKind};
 pub use kinematics::Kinematics;
+pub use scaled::MassScaled;
 pub use two_link::{Elbow, LinkMassModel, TwoLinkParams, TwoLinkPlanar};
 pub use urdf::{JointLimits, UrdfRobot};
