@@ -26,6 +26,7 @@ pub mod rng;
 pub mod robot;
 pub mod runner;
 pub mod scenario;
+pub mod sweep;
 pub mod trajectory;
 
 pub use error::SimError;
