@@ -13,10 +13,14 @@
 //! - `verify`: the verification suite (crate `verify`): the properties the
 //!   controller's argument rests on, by proptest, with a report in
 //!   `target/verify/`.
+//! - `slurm`: the Monte Carlo sweep on a one-node Slurm cluster started on
+//!   this machine (Slurm and munge installed from Debian's packages if
+//!   missing), its merged outputs checked against one process's.
 
 mod asm;
 mod bench;
 mod ci;
+mod slurm;
 mod verify;
 
 use std::process::ExitCode;
@@ -30,6 +34,9 @@ commands:
           [--quick] [--save NAME | --against NAME]
   verify  the verification suite: boundedness and the laws behind it, by proptest
           [--quick] [--cases N] [--seed S] [--only NAME] [--list]
+  slurm   the sweep as array jobs on a one-node Slurm cluster of this machine,
+          merged and compared with one process [--keep-running] [--cases N];
+          --stop stops a cluster left running
   help    this text";
 
 fn main() -> ExitCode {
@@ -39,6 +46,7 @@ fn main() -> ExitCode {
         Some("asm") => asm::run(),
         Some("bench") => bench::run(&args[1..]),
         Some("verify") => verify::run(&args[1..]),
+        Some("slurm") => slurm::run(&args[1..]),
         Some("help") | Some("--help") | Some("-h") => {
             println!("{USAGE}");
             ExitCode::SUCCESS
