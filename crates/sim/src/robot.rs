@@ -9,7 +9,7 @@
 use faer::MatMut;
 use robot_model::urdf::UrdfRobot;
 use robot_model::{
-    CylindricalRobot, DynamicsWorkspace, Joint, Kinematics, ModelError, RobotDynamics,
+    CylindricalRobot, DynamicsWorkspace, Joint, Kinematics, MassScaled, ModelError, RobotDynamics,
     TwoLinkPlanar,
 };
 
@@ -22,6 +22,9 @@ pub enum AnyRobot {
     TwoLink(TwoLinkPlanar),
     /// A serial arm from a URDF file (boxed: its per-body tables are large).
     Urdf(Box<UrdfRobot>),
+    /// One of these with every mass and inertia scaled (a plant heavier or
+    /// lighter than the robot its controller was built for).
+    Scaled(Box<MassScaled<AnyRobot>>),
 }
 
 impl AnyRobot {
@@ -36,6 +39,11 @@ impl AnyRobot {
                 RobotDynamics::dof(r.as_ref()),
                 r.tool_link(),
                 r.gravity_magnitude()
+            ),
+            Self::Scaled(r) => format!(
+                "{} with every mass and inertia times {}",
+                r.inner().description(),
+                r.scale()
             ),
         }
     }
@@ -68,6 +76,10 @@ macro_rules! dispatch {
                 let $r: &UrdfRobot = boxed;
                 $e
             }
+            AnyRobot::Scaled(boxed) => {
+                let $r: &MassScaled<AnyRobot> = boxed;
+                $e
+            }
         }
     };
 }
@@ -91,6 +103,19 @@ fn two_link_forward_dynamics(
 #[inline(never)]
 fn urdf_forward_dynamics(
     r: &UrdfRobot,
+    q: &[f64],
+    qd: &[f64],
+    u: &[f64],
+    ws: &mut DynamicsWorkspace,
+    qdd_out: &mut [f64],
+) {
+    r.forward_dynamics(q, qd, u, ws, qdd_out)
+}
+
+/// A scaled robot's forward dynamics, out of line as the two-link arm's.
+#[inline(never)]
+fn scaled_forward_dynamics(
+    r: &MassScaled<AnyRobot>,
     q: &[f64],
     qd: &[f64],
     u: &[f64],
@@ -159,6 +184,7 @@ impl RobotDynamics for AnyRobot {
             AnyRobot::Cylindrical(r) => r.forward_dynamics(q, qd, u, ws, qdd_out),
             AnyRobot::TwoLink(r) => two_link_forward_dynamics(r, q, qd, u, ws, qdd_out),
             AnyRobot::Urdf(r) => urdf_forward_dynamics(r, q, qd, u, ws, qdd_out),
+            AnyRobot::Scaled(r) => scaled_forward_dynamics(r, q, qd, u, ws, qdd_out),
         }
     }
     #[inline]

@@ -25,11 +25,32 @@ pub enum VariantName {
     /// `u = -K e_f - eps_hat sgn(e_f)` with eps_hat adapted by eq. 22.
     #[serde(rename = "pd-smc")]
     PdSmc,
+    /// `u = -K e_f + G(q)`: PD with the model's gravity
+    /// ([`PdGravitySpec`], the paper's gains).
+    #[serde(rename = "pd-g")]
+    PdGravity,
+    /// Computed torque with the exact model ([`ComputedTorqueSpec`]).
+    #[serde(rename = "ct")]
+    ComputedTorque,
+    /// Computed torque whose model has every mass and inertia 20 % high.
+    #[serde(rename = "ct-mass20")]
+    ComputedTorqueMass20,
 }
 
 impl VariantName {
-    /// Every variant, in the order `sim list` shows them.
-    pub const ALL: [VariantName; 4] = [Self::Nn, Self::NnPlain, Self::Pd, Self::PdSmc];
+    /// Every variant: the paper's family, then the model-based baselines.
+    pub const ALL: [VariantName; 7] = [
+        Self::Nn,
+        Self::NnPlain,
+        Self::Pd,
+        Self::PdSmc,
+        Self::PdGravity,
+        Self::ComputedTorque,
+        Self::ComputedTorqueMass20,
+    ];
+    /// The names of [`ALL`](Self::ALL), in order.
+    pub const NAMES: [&'static str; 7] =
+        ["nn", "nn-plain", "pd", "pd-smc", "pd-g", "ct", "ct-mass20"];
     /// The name in files and on the command line.
     pub fn as_str(self) -> &'static str {
         match self {
@@ -37,6 +58,33 @@ impl VariantName {
             Self::NnPlain => "nn-plain",
             Self::Pd => "pd",
             Self::PdSmc => "pd-smc",
+            Self::PdGravity => "pd-g",
+            Self::ComputedTorque => "ct",
+            Self::ComputedTorqueMass20 => "ct-mass20",
+        }
+    }
+    /// Whether the controller uses a model of the robot (it is then built
+    /// from `[robot]`, not learned).
+    pub fn is_model_based(self) -> bool {
+        matches!(
+            self,
+            Self::PdGravity | Self::ComputedTorque | Self::ComputedTorqueMass20
+        )
+    }
+    /// One line on what the controller is.
+    pub fn description(self) -> &'static str {
+        match self {
+            Self::Nn => {
+                "PD + adaptive sliding gain + RBF network with e-modification (the paper's)"
+            }
+            Self::NnPlain => "the same with the plain gradient law (no e-modification)",
+            Self::Pd => "PD on the filtered error, u = -K e_f",
+            Self::PdSmc => "PD + the adaptive sliding gain, no network",
+            Self::PdGravity => "PD + the model's gravity, u = -K e_f + G(q)",
+            Self::ComputedTorque => "computed torque with the exact model",
+            Self::ComputedTorqueMass20 => {
+                "computed torque with every mass and inertia of its model 20 % high"
+            }
         }
     }
 }
@@ -56,15 +104,17 @@ impl std::str::FromStr for VariantName {
             .ok_or_else(|| ScenarioError::Inconsistent {
                 field: "controller.variant".into(),
                 reason: format!(
-                    "unknown controller `{s}` (expected one of: nn, nn-plain, pd, pd-smc)"
+                    "unknown controller `{s}` (expected one of: {})",
+                    Self::NAMES.join(", ")
                 ),
             })
     }
 }
 
-/// The controller (`[controller]`): either the `variant` shortcut or
-/// explicit named sub-controllers (`[controller.<name>]`), not both. With
-/// neither, the paper's `nn`.
+/// The controller (`[controller]`): one of the `variant` shortcut,
+/// explicit named sub-controllers (`[controller.<name>]`), or one
+/// model-based baseline (`[controller.computed-torque]` or
+/// `[controller.pd-gravity]`, reserved names). With none, the paper's `nn`.
 ///
 /// Sub-controllers are kept sorted by their first joint, so the order of
 /// their summaries (and of the time-series columns) does not depend on the
@@ -75,14 +125,21 @@ pub struct ControllerSpec {
     pub variant: Option<VariantName>,
     /// Explicit sub-controllers `(name, spec)`, sorted by first joint.
     pub parts: Vec<(String, PartSpec)>,
+    /// A model-based baseline, if given.
+    pub model_based: Option<ModelBasedSpec>,
 }
+
+/// The reserved table name of computed torque.
+pub const COMPUTED_TORQUE_KEY: &str = "computed-torque";
+/// The reserved table name of PD with gravity compensation.
+pub const PD_GRAVITY_KEY: &str = "pd-gravity";
 
 impl ControllerSpec {
     /// The shortcut for `variant`.
     pub fn variant(variant: VariantName) -> Self {
         Self {
             variant: Some(variant),
-            parts: Vec::new(),
+            ..Self::default()
         }
     }
     pub(crate) fn sort_parts(&mut self) {
@@ -97,10 +154,20 @@ impl ControllerSpec {
 
 impl Serialize for ControllerSpec {
     fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        let mut map = serializer
-            .serialize_map(Some(self.parts.len() + usize::from(self.variant.is_some())))?;
+        let mut map = serializer.serialize_map(Some(
+            self.parts.len()
+                + usize::from(self.variant.is_some())
+                + usize::from(self.model_based.is_some()),
+        ))?;
         if let Some(v) = &self.variant {
             map.serialize_entry("variant", v)?;
+        }
+        match &self.model_based {
+            Some(ModelBasedSpec::ComputedTorque(c)) => {
+                map.serialize_entry(COMPUTED_TORQUE_KEY, c)?
+            }
+            Some(ModelBasedSpec::PdGravity(c)) => map.serialize_entry(PD_GRAVITY_KEY, c)?,
+            None => {}
         }
         for (name, part) in &self.parts {
             map.serialize_entry(name, part)?;
@@ -125,6 +192,17 @@ impl<'de> Deserialize<'de> for ControllerSpec {
                             return Err(de::Error::duplicate_field("variant"));
                         }
                         out.variant = Some(map.next_value()?);
+                    } else if key == COMPUTED_TORQUE_KEY || key == PD_GRAVITY_KEY {
+                        if out.model_based.is_some() {
+                            return Err(de::Error::custom(format!(
+                                "`{key}`: give one model-based controller"
+                            )));
+                        }
+                        out.model_based = Some(if key == COMPUTED_TORQUE_KEY {
+                            ModelBasedSpec::ComputedTorque(map.next_value()?)
+                        } else {
+                            ModelBasedSpec::PdGravity(map.next_value()?)
+                        });
                     } else {
                         if !valid_part_name(&key) {
                             return Err(de::Error::custom(format!(
@@ -153,6 +231,73 @@ fn valid_part_name(name: &str) -> bool {
     matches!(chars.next(), Some(c) if c.is_ascii_alphabetic())
         && chars.all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
         && name.len() <= 64
+}
+
+/// A model-based baseline: it drives every joint from a model of the
+/// robot of `[robot]` (the plant's effects and `plant.mass_scale` unknown
+/// to it), with its own declared mass error `mass_scale`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ModelBasedSpec {
+    /// `[controller.computed-torque]`.
+    ComputedTorque(ComputedTorqueSpec),
+    /// `[controller.pd-gravity]`.
+    PdGravity(PdGravitySpec),
+}
+
+/// Computed torque `u = M v + h + G` with `v = qdd_d - kv edot - kp e`,
+/// from the model of `[robot]` with every mass and inertia times
+/// `mass_scale`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ComputedTorqueSpec {
+    /// Position gains `kp` (1/s^2, > 0). Default 1000: with `kv = 110`,
+    /// the error poles -10 and -100 of the paper's PD loop on its 1 kg
+    /// joint (`Lambda = 10`, `K / m = 100`).
+    #[serde(default = "default_kp")]
+    pub kp: PerJoint,
+    /// Velocity gains `kv` (1/s, > 0). Default 110.
+    #[serde(default = "default_kv")]
+    pub kv: PerJoint,
+    /// The model's masses and inertias relative to `[robot]` (> 0).
+    /// Default 1 (the exact model).
+    #[serde(default = "one")]
+    pub mass_scale: f64,
+}
+
+/// PD with gravity compensation `u = -k e_f + G(q)`, `e_f = edot + lambda
+/// e`, with the gravity of the model of `[robot]` with every mass times
+/// `mass_scale`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PdGravitySpec {
+    /// `Lambda` (1/s, > 0). Paper: 10.
+    #[serde(default = "default_lambda")]
+    pub lambda: PerJoint,
+    /// `K` (N s/m or N m s/rad, > 0). Paper: 100.
+    #[serde(default = "default_k")]
+    pub k: PerJoint,
+    /// The model's masses relative to `[robot]` (> 0). Default 1.
+    #[serde(default = "one")]
+    pub mass_scale: f64,
+}
+
+impl ComputedTorqueSpec {
+    /// `(kp, kv)` with the error poles `-Lambda` and `-K / m` of the
+    /// paper's loop on its 1 kg joint: `(10 * 100, 10 + 100)`.
+    pub fn paper_poles() -> (f64, f64) {
+        let (lambda, rate) = (10.0, 100.0);
+        (lambda * rate, lambda + rate)
+    }
+}
+
+fn default_kp() -> PerJoint {
+    PerJoint::Scalar(ComputedTorqueSpec::paper_poles().0)
+}
+fn default_kv() -> PerJoint {
+    PerJoint::Scalar(ComputedTorqueSpec::paper_poles().1)
+}
+fn one() -> f64 {
+    1.0
 }
 
 /// One sub-controller (paper eqs. 13, 14) on a set of joints.

@@ -9,6 +9,11 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PlantSpec {
+    /// Every mass and inertia of the plant's robot (and of a payload's)
+    /// times this factor (> 0), the controller not told: a model error for
+    /// every controller (model-based ones believe `[robot]`). Absent = 1.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mass_scale: Option<f64>,
     /// Actuator limits `|u_i| <= torque_limit_i` (N or N m, > 0).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub torque_limit: Option<PerJoint>,

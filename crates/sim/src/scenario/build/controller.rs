@@ -25,7 +25,8 @@ fn variant_parts(
     let prefix = match variant {
         VariantName::Nn | VariantName::NnPlain => "nn",
         VariantName::Pd => "pd",
-        VariantName::PdSmc => "smc",
+        // Only the adaptive family comes here (`plan_of`).
+        _ => "smc",
     };
     let scale = gains::paper_scale(s)?;
     Ok(paper_groups(&s.robot, scale.len())
@@ -46,7 +47,7 @@ fn variant_parts(
                     law: law(LawKind::Gradient),
                     ..NetworkSpecToml::default()
                 }),
-                VariantName::Pd | VariantName::PdSmc => None,
+                _ => None,
             };
             let sliding = match variant {
                 VariantName::Pd => None,
@@ -93,16 +94,104 @@ pub(super) fn resolve_network(mut n: NetworkSpecToml) -> NetworkSpecToml {
     n
 }
 
-/// The sub-controllers of a scenario: explicit ones, or the expansion of the
-/// variant (default `nn`).
-pub(super) fn parts_of(s: &Scenario) -> Result<Vec<(String, PartSpec)>, ScenarioError> {
-    match (&s.controller.variant, s.controller.parts.is_empty()) {
-        (Some(_), false) => Err(inconsistent(
-            "controller.variant",
-            "give either the variant shortcut or explicit sub-controllers, not both",
-        )),
-        (v, true) => variant_parts(v.unwrap_or_default(), s),
-        (None, false) => Ok(s.controller.parts.clone()),
+/// What a scenario's controller section asks for, defaults expanded.
+pub(super) enum Plan {
+    /// Decentralized adaptive sub-controllers (the paper's family).
+    Parts(Vec<(String, PartSpec)>),
+    /// A model-based baseline.
+    Model(ModelBasedSpec),
+}
+
+/// The controller of a scenario: explicit sub-controllers, a model-based
+/// baseline, or the expansion of the variant (default `nn`).
+pub(super) fn plan_of(s: &Scenario) -> Result<Plan, ScenarioError> {
+    let c = &s.controller;
+    let given = [
+        c.variant.is_some(),
+        !c.parts.is_empty(),
+        c.model_based.is_some(),
+    ];
+    if given.iter().filter(|&&g| g).count() > 1 {
+        return Err(inconsistent(
+            "controller",
+            "give one of: the variant shortcut, explicit sub-controllers, one model-based controller",
+        ));
+    }
+    if let Some(m) = &c.model_based {
+        return Ok(Plan::Model(m.clone()));
+    }
+    if !c.parts.is_empty() {
+        return Ok(Plan::Parts(c.parts.clone()));
+    }
+    let v = c.variant.unwrap_or_default();
+    if v.is_model_based() {
+        variant_model(v, s).map(Plan::Model)
+    } else {
+        variant_parts(v, s).map(Plan::Parts)
+    }
+}
+
+/// The model-based baseline of a variant: computed torque with the error
+/// dynamics of the paper's loop on its 1 kg joint (`e_f` decaying at
+/// `K / m = 100 1/s`, `e` at `Lambda = 10 1/s`: poles -10 and -100, so
+/// `kp = 1000`, `kv = 110`), PD + gravity with the paper's gains scaled as
+/// the other variants'.
+fn variant_model(v: VariantName, s: &Scenario) -> Result<ModelBasedSpec, ScenarioError> {
+    let scale = gains::paper_scale(s)?;
+    let n = scale.len();
+    let lambda = gains::PAPER_LAMBDA;
+    let (kp, kv) = ComputedTorqueSpec::paper_poles();
+    let ct = |mass_scale| {
+        ModelBasedSpec::ComputedTorque(ComputedTorqueSpec {
+            kp: PerJoint::Each(vec![kp; n]),
+            kv: PerJoint::Each(vec![kv; n]),
+            mass_scale,
+        })
+    };
+    Ok(match v {
+        VariantName::ComputedTorque => ct(1.0),
+        VariantName::ComputedTorqueMass20 => ct(1.2),
+        _ => ModelBasedSpec::PdGravity(PdGravitySpec {
+            lambda: PerJoint::Each(vec![lambda; n]),
+            k: PerJoint::Each(scale.iter().map(|c| gains::PAPER_K * c).collect()),
+            mass_scale: 1.0,
+        }),
+    })
+}
+
+/// A model-based baseline on the model of `[robot]` times its mass scale.
+pub(super) fn make_model_controller(
+    s: &Scenario,
+    spec: &ModelBasedSpec,
+) -> Result<(ScenarioController, Vec<PartGains>), ScenarioError> {
+    let (path, mass_scale) = match spec {
+        ModelBasedSpec::ComputedTorque(c) => ("controller.computed-torque", c.mass_scale),
+        ModelBasedSpec::PdGravity(c) => ("controller.pd-gravity", c.mass_scale),
+    };
+    let robot = make_robot(&s.robot, "robot")?;
+    let n = robot.dof();
+    let mass_path = format!("{path}.mass_scale");
+    let model = MassScaled::new(robot, positive(&mass_path, mass_scale)?)
+        .map_err(|e| rejected(&mass_path, e))?;
+    match spec {
+        ModelBasedSpec::ComputedTorque(c) => {
+            let kp = per_joint(&format!("{path}.kp"), &c.kp, n, positive)?;
+            let kv = per_joint(&format!("{path}.kv"), &c.kv, n, positive)?;
+            let ctrl = ComputedTorque::new(model, &kp, &kv).map_err(|e| rejected(path, e))?;
+            Ok((ScenarioController::ComputedTorque(ctrl), Vec::new()))
+        }
+        ModelBasedSpec::PdGravity(c) => {
+            let lambda = per_joint(&format!("{path}.lambda"), &c.lambda, n, positive)?;
+            let k = per_joint(&format!("{path}.k"), &c.k, n, positive)?;
+            let ctrl = PdGravity::new(model, &lambda, &k).map_err(|e| rejected(path, e))?;
+            let gains = PartGains {
+                path: format!("{path}.k"),
+                k_spec: c.k.clone(),
+                k,
+                joints: (0..n).collect(),
+            };
+            Ok((ScenarioController::PdGravity(ctrl), vec![gains]))
+        }
     }
 }
 
@@ -149,7 +238,7 @@ pub(super) struct PartGains {
 pub(super) fn make_controller(
     robot: &AnyRobot,
     parts: &[(String, PartSpec)],
-) -> Result<(ScenarioController, Vec<String>, Vec<PartGains>), ScenarioError> {
+) -> Result<(AdaptiveController, Vec<String>, Vec<PartGains>), ScenarioError> {
     let dof = robot.dof();
     if parts.is_empty() {
         return Err(inconsistent(

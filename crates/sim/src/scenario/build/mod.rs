@@ -8,21 +8,26 @@ mod gains;
 mod network;
 mod plant;
 mod robot;
+mod scenario_controller;
 mod trajectory;
 
-use controller::{make_controller, parts_of, resolve_network};
+use controller::{Plan, make_controller, make_model_controller, plan_of, resolve_network};
 use plant::{m_min_diag, make_noise, make_plant};
 use robot::make_robot;
+pub use scenario_controller::{AdaptiveController, ScenarioController};
 use trajectory::{check_reference, make_trajectory};
 
 use adaptive_ctrl::{
     Controller, Decentralized, NetworkInput, NetworkSpec, NnAdaptive, SlidingGainLaw, SwitchFn,
 };
+use model_ctrl::{ComputedTorque, PdGravity};
 use rbf_net::{
     AnyBasis, AnyLaw, DeadZone, GradientLaw, JointGaussian, Leakage, LearningRate, Projection,
     SeparableGaussian,
 };
-use robot_model::{CylindricalParams, CylindricalRobot, Joint, ModelError, RobotDynamics};
+use robot_model::{
+    CylindricalParams, CylindricalRobot, Joint, MassScaled, ModelError, RobotDynamics,
+};
 
 use super::validate::{
     check_len, count, each, finite, inconsistent, invalid, non_negative, per_joint, positive,
@@ -39,10 +44,6 @@ use crate::trajectory::{
     AnyTrajectory, JointSinusoids, MinimumJerk, SinusoidTerm, SumOfSinusoids, TaskSpacePath,
     Trajectory, Wave, paper_path,
 };
-
-/// The controller type every scenario builds: decentralized sub-controllers
-/// with run-time chosen basis and law.
-pub type ScenarioController = Decentralized<NnAdaptive<AnyBasis, AnyLaw>>;
 
 /// Which loop a run uses (alias of the file's [`RunnerSpec`]).
 pub type RunnerKind = RunnerSpec;
@@ -237,16 +238,21 @@ pub(super) fn resolve(s: &Scenario) -> Result<Scenario, ScenarioError> {
         t.min_abs_sin_q2
             .get_or_insert(robot_model::TwoLinkParams::default().min_abs_sin_q2);
     }
-    let parts = parts_of(s)?;
-    r.controller = ControllerSpec {
-        variant: None,
-        parts: parts
-            .into_iter()
-            .map(|(n, mut p)| {
-                p.network = p.network.map(resolve_network);
-                (n, p)
-            })
-            .collect(),
+    r.controller = match plan_of(s)? {
+        Plan::Parts(parts) => ControllerSpec {
+            parts: parts
+                .into_iter()
+                .map(|(n, mut p)| {
+                    p.network = p.network.map(resolve_network);
+                    (n, p)
+                })
+                .collect(),
+            ..ControllerSpec::default()
+        },
+        Plan::Model(m) => ControllerSpec {
+            model_based: Some(m),
+            ..ControllerSpec::default()
+        },
     };
     r.controller.sort_parts();
     if r.q0.is_none() {
@@ -310,8 +316,16 @@ pub(super) fn build(s: &Scenario) -> Result<Built, ScenarioError> {
     let dof = robot.dof();
     let trajectory = make_trajectory(s)?;
     let plant = make_plant(s, robot)?;
-    let parts = parts_of(s)?;
-    let (controller, part_names, gains) = make_controller(plant.robot(), &parts)?;
+    let (controller, part_names, gains) = match plan_of(s)? {
+        Plan::Parts(parts) => {
+            let (c, names, gains) = make_controller(plant.robot(), &parts)?;
+            (ScenarioController::Adaptive(c), names, gains)
+        }
+        Plan::Model(m) => {
+            let (c, gains) = make_model_controller(s, &m)?;
+            (c, Vec::new(), gains)
+        }
+    };
     let noise = make_noise(s, dof)?;
 
     let q0 = match &s.q0 {

@@ -11,7 +11,21 @@ fn positive_or_inf(field: &str, v: f64) -> Result<f64, ScenarioError> {
     }
 }
 
+/// `robot` times `plant.mass_scale`, when given.
+fn scaled(s: &Scenario, robot: AnyRobot) -> Result<AnyRobot, ScenarioError> {
+    match s.plant.mass_scale {
+        None => Ok(robot),
+        Some(scale) => {
+            let scale = positive("plant.mass_scale", scale)?;
+            MassScaled::new(robot, scale)
+                .map(|r| AnyRobot::Scaled(Box::new(r)))
+                .map_err(|e| rejected("plant.mass_scale", e))
+        }
+    }
+}
+
 pub(super) fn make_plant(s: &Scenario, robot: AnyRobot) -> Result<Plant<AnyRobot>, ScenarioError> {
+    let robot = scaled(s, robot)?;
     let dof = robot.dof();
     let p = &s.plant;
     let friction = p
@@ -58,7 +72,7 @@ pub(super) fn make_plant(s: &Scenario, robot: AnyRobot) -> Result<Plant<AnyRobot
             let spec = payload_robot(&s.robot, pl)?;
             Some(PayloadChange {
                 t,
-                robot: make_robot(&spec, "plant.payload")?,
+                robot: scaled(s, make_robot(&spec, "plant.payload")?)?,
             })
         }
     };
