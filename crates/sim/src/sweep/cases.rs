@@ -243,7 +243,7 @@ mod tests {
     #[test]
     fn shards_partition_the_cases() {
         let n = 3;
-        let mut seen = vec![0u32; 10];
+        let mut seen = [0u32; 10];
         for k in 0..n {
             let s = Shard::new(k, n, "test").unwrap();
             for i in s.indices(10) {

@@ -462,15 +462,17 @@ impl Study {
                 .with_sets(&self.set_exprs())
                 .map_err(|e| bad_path("set".into(), "[set]", e))?;
             for (i, (v, value)) in self.vary.iter().zip(&draw.values).enumerate() {
-                fixed
-                    .with_sets(&[format!("{}={}", v.path, value.literal())])
-                    .map_err(|e| bad_path(format!("vary[{i}].path"), &v.path, e))?;
                 if let Dist::Choice { values } = &v.dist {
+                    // Every value (case 0's among them), each named.
                     for (j, value) in values.iter().enumerate() {
                         fixed
                             .with_sets(&[format!("{}={}", v.path, value_literal(value))])
                             .map_err(|e| bad_path(format!("vary[{i}].values[{j}]"), &v.path, e))?;
                     }
+                } else {
+                    fixed
+                        .with_sets(&[format!("{}={}", v.path, value.literal())])
+                        .map_err(|e| bad_path(format!("vary[{i}].path"), &v.path, e))?;
                 }
             }
             self.case_scenario(&draw, c)
