@@ -17,6 +17,7 @@ mod error;
 pub mod estimate;
 pub mod output;
 pub mod progress;
+pub mod sweep;
 
 pub use error::RunError;
 pub use estimate::{Estimate, Limits};

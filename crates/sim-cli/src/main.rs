@@ -42,6 +42,16 @@ enum Command {
     Show(ShowArgs),
     /// Evaluate a robot's dynamics (M, h, G, inverse and forward dynamics) at the states of a CSV file.
     Model(model::ModelArgs),
+    /// Run a Monte Carlo study (see docs/sweeps.md): every case under every controller, in parallel.
+    ///
+    /// Writes a journal as the runs finish (`--resume` continues it), then
+    /// cases.csv, summary.json, summary.md, ecdf.svg and index.html. Exits 0
+    /// when every run ended (a diverged or invalid case is a row), 1 for an
+    /// I/O error, 2 for an invalid study or shard, 130 when interrupted (the
+    /// finished runs are kept and written).
+    Sweep(sim_cli::sweep::SweepArgs),
+    /// Merge the output folders of a study's shards into the outputs of one run.
+    Merge(sim_cli::sweep::MergeArgs),
 }
 
 /// Edits applied to a scenario before it is validated, in this order:
@@ -223,6 +233,27 @@ fn stop_on_signals() -> Result<Arc<AtomicBool>, Failure> {
     Ok(flag)
 }
 
+impl From<sim_cli::sweep::SweepCliError> for Failure {
+    fn from(e: sim_cli::sweep::SweepCliError) -> Self {
+        match e.exit_code() {
+            1 => Failure::Run(e.to_string()),
+            _ => Failure::Invalid(e.to_string()),
+        }
+    }
+}
+
+fn sweep(args: &sim_cli::sweep::SweepArgs) -> Result<(), Failure> {
+    let report = sim_cli::sweep::sweep_command(args, Some(stop_on_signals()?))?;
+    if report.interrupted {
+        return Err(Failure::Interrupted(format!(
+            "sweep interrupted: {} of {} runs done; run the same command with --resume to finish",
+            report.results.rows.len(),
+            report.results.expected
+        )));
+    }
+    Ok(())
+}
+
 fn list() -> Result<(), Failure> {
     let width = registry::names().iter().map(|n| n.len()).max().unwrap_or(0);
     for b in registry::BUILT_INS {
@@ -258,6 +289,10 @@ fn main() -> ExitCode {
         Some(Command::List) => list(),
         Some(Command::Show(args)) => show(args),
         Some(Command::Model(args)) => model::run(args),
+        Some(Command::Sweep(args)) => sweep(args),
+        Some(Command::Merge(args)) => sim_cli::sweep::merge_command(args)
+            .map(drop)
+            .map_err(Failure::from),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
