@@ -3,7 +3,8 @@
 //! Each is a TOML file in `crates/sim/scenarios/` compiled into the binary
 //! (`include_str!`), so `sim run <name>` needs no file and the files double
 //! as examples of the format. `paper` is `docs/paper-scenario.md` exactly (every
-//! value a default); the others change one thing each.
+//! value a default); most others change one thing each (`paper-combined`
+//! changes four at once).
 
 use std::path::Path;
 
@@ -42,6 +43,9 @@ pub const BUILT_INS: &[BuiltIn] = &[
     builtin!("two-link-demo"),
     builtin!("ur5e-joint"),
     builtin!("ur5e-circle"),
+    builtin!("paper-long"),
+    builtin!("paper-combined"),
+    builtin!("drift-stress"),
 ];
 
 /// The names of the built-in scenarios, in order.
