@@ -182,6 +182,8 @@ JobCompType=jobcomp/none
 MinJobAge=3600
 DependencyParameters=kill_invalid_depend
 MailProg=/bin/true
+# A job that is cancelled or requeued gets SIGTERM, then SIGKILL 5 s later.
+KillWait=5
 ReturnToService=2
 StateSaveLocation={d}/state
 SlurmdSpoolDir={d}/spool
@@ -518,6 +520,13 @@ impl Cluster {
             stop_child(d.name, &mut d.child);
         }
         stop_leftovers(&self.layout.dir, "processes of the cluster");
+        // A finished slurmstepd has detached from slurmd, so the system's
+        // init reaps it, not this process: give init a moment, so that
+        // nothing of the cluster is listed once the run ends.
+        let start = Instant::now();
+        while start.elapsed() < Duration::from_secs(3) && !zombies("slurmstepd").is_empty() {
+            std::thread::sleep(Duration::from_millis(100));
+        }
     }
 }
 
@@ -628,6 +637,26 @@ pub(super) fn marked(dir: &Path) -> Vec<u32> {
         .collect();
     pids.sort_unstable();
     pids
+}
+
+/// The processes named `name` that have exited but are not reaped yet.
+fn zombies(name: &str) -> Vec<u32> {
+    let Ok(entries) = fs::read_dir("/proc") else {
+        return Vec::new();
+    };
+    entries
+        .flatten()
+        .filter_map(|e| e.file_name().to_str()?.parse::<u32>().ok())
+        .filter(|&pid| {
+            fs::read_to_string(format!("/proc/{pid}/stat")).is_ok_and(|stat| {
+                let named = stat
+                    .split_once('(')
+                    .and_then(|(_, rest)| rest.rsplit_once(')'))
+                    .is_some_and(|(comm, _)| comm == name);
+                named && !alive(pid)
+            })
+        })
+        .collect()
 }
 
 /// The program name of process `pid` (`/proc/PID/comm`).

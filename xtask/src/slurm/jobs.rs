@@ -16,6 +16,10 @@ use std::time::{Duration, Instant};
 use super::cluster::Cluster;
 use super::{Fail, quote};
 
+/// The journal's file name in a shard's folder (`sim sweep` appends one
+/// line per finished row).
+const JOURNAL: &str = "journal.jsonl";
+
 /// A job's states after which it no longer changes.
 const FINAL_STATES: &[&str] = &[
     "COMPLETED",
@@ -46,9 +50,15 @@ pub(super) struct Sweep {
 }
 
 impl Sweep {
-    /// The folder of shard `k` (`shard-K`).
+    /// The folder every task writes into: `sim sweep` puts shard `K` of
+    /// `N` in its subfolder `shard-K-of-N`.
+    pub(super) fn shards_dir(&self) -> PathBuf {
+        self.dir.join("shards")
+    }
+    /// The folder of shard `k`.
     pub(super) fn shard(&self, k: u32) -> PathBuf {
-        self.dir.join(format!("shard-{k}"))
+        self.shards_dir()
+            .join(format!("shard-{k}-of-{}", self.shards))
     }
     /// The merged outputs.
     pub(super) fn merged(&self) -> PathBuf {
@@ -73,31 +83,35 @@ impl Sweep {
 }
 
 /// The array job's batch script: one task per shard, each running
-/// `sim sweep` into `shard-$SLURM_ARRAY_TASK_ID` with no `--shard`.
+/// `sim sweep` with no `--shard` into the shards' common folder, with
+/// `--resume` so that a requeued task continues its journal.
 pub(super) fn array_script(s: &Sweep) -> String {
     let logs = s.logs().display().to_string();
     format!(
         "#!/bin/sh
 # The study's shards: task K of the array runs shard K of {shards}, which
-# `sim sweep` reads from SLURM_ARRAY_TASK_ID and SLURM_ARRAY_TASK_COUNT.
+# `sim sweep` reads from SLURM_ARRAY_TASK_ID and SLURM_ARRAY_TASK_COUNT,
+# into its subfolder shard-K-of-{shards} of --out.
 #SBATCH --job-name=sweep
 #SBATCH --array=0-{last}
 #SBATCH --cpus-per-task=1
+#SBATCH --requeue
 #SBATCH --output={logs}/shard-%a.out
+#SBATCH --open-mode=append
 set -eu
 exec {sim} sweep {study} --cases {cases} --jobs \"$SLURM_CPUS_PER_TASK\" \\
-    --out {dir}/shard-\"$SLURM_ARRAY_TASK_ID\" -q
+    --out {out} --resume
 ",
         shards = s.shards,
         last = s.shards - 1,
         sim = quote(&s.sim.display().to_string()),
         study = quote(&s.study.display().to_string()),
         cases = s.cases,
-        dir = quote(&s.dir.display().to_string()),
+        out = quote(&s.shards_dir().display().to_string()),
     )
 }
 
-/// The merge job's batch script: `sim merge` of every shard's folder.
+/// The merge job's batch script: `sim merge` of the shards' folder.
 pub(super) fn merge_script(s: &Sweep) -> String {
     format!(
         "#!/bin/sh
@@ -107,11 +121,11 @@ pub(super) fn merge_script(s: &Sweep) -> String {
 #SBATCH --cpus-per-task=1
 #SBATCH --output={log}
 set -eu
-exec {sim} merge {dir}/shard-* --out {merged}
+exec {sim} merge {shards} --out {merged} -q
 ",
         log = s.merge_log().display(),
         sim = quote(&s.sim.display().to_string()),
-        dir = quote(&s.dir.display().to_string()),
+        shards = quote(&s.shards_dir().display().to_string()),
         merged = quote(&s.merged().display().to_string()),
     )
 }
@@ -176,6 +190,8 @@ pub(super) struct Record {
     pub(super) exit: String,
     /// `Reason`.
     pub(super) reason: String,
+    /// `Restarts`: how many times the job was requeued.
+    pub(super) restarts: u32,
 }
 
 impl Record {
@@ -205,6 +221,7 @@ pub(super) fn parse_records(text: &str) -> Vec<Record> {
                 state: field("JobState"),
                 exit: field("ExitCode"),
                 reason: field("Reason"),
+                restarts: field("Restarts").parse().unwrap_or(0),
             }
         })
         .collect()
@@ -298,6 +315,143 @@ pub(super) fn check_completed(
     Err(fail)
 }
 
+/// A task of the array stopped and requeued while it ran.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct Preemption {
+    /// The task's id, its shard.
+    pub(super) task: u32,
+    /// The rows its journal held when it was stopped.
+    pub(super) rows: usize,
+}
+
+/// The rows of the journal in `dir` (its complete lines but the first,
+/// the manifest); 0 if there is none.
+fn journal_rows(dir: &Path) -> usize {
+    fs::read(dir.join(JOURNAL))
+        .map(|j| j.iter().filter(|&&b| b == b'\n').count().saturating_sub(1))
+        .unwrap_or(0)
+}
+
+/// One record of `scontrol show job -o ID` (a job or one array task).
+fn record(cluster: &Cluster, id: &str) -> Result<Record, Fail> {
+    let text = cluster
+        .query("scontrol", &["show", "job", "-o", id])
+        .map_err(|e| cluster.fail(format!("job {id}: {e}")))?;
+    parse_records(&text)
+        .into_iter()
+        .next()
+        .ok_or_else(|| cluster.fail(format!("scontrol shows no job {id}")))
+}
+
+/// Preempt a task of `array` as a cluster would: once a task runs with at
+/// least one row in its journal, `scontrol requeue` it (Slurm stops it
+/// with SIGTERM and queues it again), then let it start again at once
+/// (a requeued batch job is otherwise held for two minutes). The task
+/// then runs the same script, and `--resume` keeps its journal's rows.
+/// `None` if every task finished before one could be caught running.
+pub(super) fn preempt_one(
+    cluster: &Cluster,
+    s: &Sweep,
+    array: &str,
+    timeout: Duration,
+) -> Result<Option<Preemption>, Fail> {
+    let start = Instant::now();
+    let (task, rows) = 'found: loop {
+        let text = cluster
+            .query("scontrol", &["show", "job", "-o", array])
+            .map_err(|e| cluster.fail(format!("shards (job {array}): {e}")))?;
+        let records = parse_records(&text);
+        if !records.is_empty() && records.iter().all(Record::is_final) {
+            return Ok(None);
+        }
+        for r in records.iter().filter(|r| r.state == "RUNNING") {
+            if let Ok(k) = r.task.parse::<u32>() {
+                let rows = journal_rows(&s.shard(k));
+                if rows > 0 {
+                    break 'found (k, rows);
+                }
+            }
+        }
+        if start.elapsed() > timeout {
+            return Err(cluster.fail(format!(
+                "no task of job {array} journaled a row in {} s",
+                timeout.as_secs()
+            )));
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    let id = format!("{array}_{task}");
+    eprintln!("   preempting task {task} (rows journaled: {rows}): scontrol requeue {id}");
+    cluster
+        .query("scontrol", &["requeue", &id])
+        .map_err(|e| cluster.fail(e))?;
+    let start = Instant::now();
+    loop {
+        let r = record(cluster, &id)?;
+        if r.state == "PENDING" {
+            break;
+        }
+        if start.elapsed() > Duration::from_secs(30) {
+            return Err(cluster.fail(format!(
+                "task {id} not queued again 30 s after its requeue (state {})",
+                r.state
+            )));
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    cluster
+        .query(
+            "scontrol",
+            &["update", &format!("jobid={id}"), "StartTime=now"],
+        )
+        .map_err(|e| cluster.fail(e))?;
+    Ok(Some(Preemption { task, rows }))
+}
+
+/// Check that the preempted task ran twice and that its second run took
+/// at least the rows journaled before the stop from its journal, as its
+/// log says (`... (R run now, J from journals) ...`); the log's line.
+pub(super) fn check_resumed(
+    records: &[Record],
+    p: &Preemption,
+    log: &Path,
+) -> Result<String, Fail> {
+    let task = p.task.to_string();
+    let restarts = records
+        .iter()
+        .find(|r| r.task == task)
+        .map_or(0, |r| r.restarts);
+    if restarts == 0 {
+        return Err(
+            Fail::new(format!("task {task} was requeued but did not restart"))
+                .with_tail(&format!("task {task}'s output"), log),
+        );
+    }
+    let text = fs::read_to_string(log).unwrap_or_default();
+    let line = text.lines().rev().find(|l| l.contains(" from journals"));
+    let taken = line.and_then(|l| {
+        let before = l.split(" from journals").next()?;
+        before
+            .rsplit(|c: char| !c.is_ascii_digit())
+            .next()?
+            .parse::<usize>()
+            .ok()
+    });
+    match (line, taken) {
+        (Some(line), Some(n)) if n >= p.rows => Ok(line.trim().to_owned()),
+        (Some(line), Some(n)) => Err(Fail::new(format!(
+            "task {task} resumed {n} rows from its journal, fewer than the {} it held: `{}`",
+            p.rows,
+            line.trim()
+        ))
+        .with_tail(&format!("task {task}'s output"), log)),
+        _ => Err(Fail::new(format!(
+            "the log of the requeued task {task} does not say how many rows came from its journal"
+        ))
+        .with_tail(&format!("task {task}'s output"), log)),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -340,13 +494,13 @@ JobId=4 ArrayJobId=1 ArrayTaskId=0 JobName=sweep JobState=COMPLETED Reason=None 
         let script = array_script(&s);
         assert!(script.contains("#SBATCH --array=0-3\n"), "{script}");
         assert!(
-            script.contains("--out '/t/slurm/sweep'/shard-\"$SLURM_ARRAY_TASK_ID\""),
+            script.contains("--out '/t/slurm/sweep/shards' --resume\n"),
             "{script}"
         );
         assert!(!script.contains("--shard"), "{script}");
         let merge = merge_script(&s);
         assert!(
-            merge.contains("merge '/t/slurm/sweep'/shard-* --out '/t/slurm/sweep/merged'"),
+            merge.contains("merge '/t/slurm/sweep/shards' --out '/t/slurm/sweep/merged' -q"),
             "{merge}"
         );
     }

@@ -339,13 +339,26 @@ fn test(opts: &Options) -> Result<String, Fail> {
     let array = jobs::submit(&mut cluster, &array_path, &[], &sweep.dir)?;
     let after = format!("--dependency=afterok:{array}");
     let merge = jobs::submit(&mut cluster, &merge_path, &[&after], &sweep.dir)?;
-    let records = jobs::wait(&cluster, &array, "shards", array_timeout(opts.cases))?;
+    let timeout = array_timeout(opts.cases);
+    let preempted = jobs::preempt_one(&cluster, &sweep, &array, timeout)?;
+    let records = jobs::wait(&cluster, &array, "shards", timeout)?;
     jobs::check_completed(&records, &format!("the shards (job {array})"), |r| {
         r.task
             .parse()
             .map_or_else(|_| sweep.logs(), |k| sweep.shard_log(k))
     })?;
     let array_s = secs(start);
+    let resumed = match &preempted {
+        Some(p) => {
+            let line = jobs::check_resumed(&records, p, &sweep.shard_log(p.task))?;
+            eprintln!("   task {} resumed: {line}", p.task);
+            format!("task {} preempted and resumed", p.task)
+        }
+        None => {
+            eprintln!("   every task finished before one could be preempted: resume not tested");
+            "resume not tested".to_owned()
+        }
+    };
     let start = Instant::now();
     let records = jobs::wait(&cluster, &merge, "merge", Duration::from_secs(60))?;
     jobs::check_completed(&records, &format!("the merge (job {merge})"), |_| {
@@ -392,8 +405,8 @@ fn test(opts: &Options) -> Result<String, Fail> {
         String::new()
     };
     Ok(format!(
-        "cargo xtask slurm: PASS: {} cases in {SHARDS} shards on {version} merged equal to one \
-         process ({install}build {build_s:.0} s, cluster up {up_s:.1} s, shards {array_s:.1} s, \
+        "cargo xtask slurm: PASS: {} cases in {SHARDS} shards on {version} ({resumed}) merged \
+         equal to one process ({install}build {build_s:.0} s, cluster up {up_s:.1} s, shards {array_s:.1} s, \
          merge {merge_s:.1} s, one process {single_s:.1} s; total {:.1} s)",
         opts.cases,
         secs(total)
