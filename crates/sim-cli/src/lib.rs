@@ -13,6 +13,7 @@
 // Elementary functions come from `libm`, never the C library (clippy.toml).
 #![deny(clippy::disallowed_methods)]
 
+pub mod compare;
 mod error;
 pub mod estimate;
 pub mod output;

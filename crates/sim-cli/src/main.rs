@@ -52,6 +52,14 @@ enum Command {
     Sweep(sim_cli::sweep::SweepArgs),
     /// Merge the output folders of a study's shards into the outputs of one run.
     Merge(sim_cli::sweep::MergeArgs),
+    /// Run every (scenario, controller) pair in parallel and compare their headline metrics.
+    ///
+    /// Prints a Markdown table and writes compare.md, compare.csv,
+    /// compare.json, compare.svg and index.html. Exits 0 when every pair ran,
+    /// whatever its status (a diverged or invalid pair is a row of the
+    /// table), 2 for an unknown scenario or controller, 130 when
+    /// interrupted (the pairs that finished are written).
+    Compare(CompareArgs),
 }
 
 /// Edits applied to a scenario before it is validated, in this order:
@@ -112,6 +120,29 @@ struct ShowArgs {
     scenario: String,
     #[command(flatten)]
     edits: Edits,
+}
+
+#[derive(Args, Debug)]
+struct CompareArgs {
+    /// Built-in scenario names or scenario TOML files [default: every built-in].
+    scenarios: Vec<String>,
+    /// Comma-separated controllers: the names `sim run --controller` takes, or
+    /// `as-written` for a scenario's own explicit sub-controllers [default:
+    /// every one that applies].
+    #[arg(long, value_name = "A,B,...", value_delimiter = ',')]
+    controllers: Option<Vec<String>>,
+    /// Replace every run's length (s); must be a whole number of samples.
+    #[arg(long, value_name = "S")]
+    duration: Option<f64>,
+    /// Output folder.
+    #[arg(long, value_name = "DIR", default_value = sim_cli::compare::DEFAULT_OUT)]
+    out: PathBuf,
+    /// Print only where the outputs went.
+    #[arg(long, short)]
+    quiet: bool,
+    /// Pairs run at once, each on one thread [default: the machine's threads].
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    jobs: Option<u32>,
 }
 
 /// A failure and its exit code.
@@ -233,6 +264,60 @@ fn stop_on_signals() -> Result<Arc<AtomicBool>, Failure> {
     Ok(flag)
 }
 
+fn compare(args: &CompareArgs) -> Result<(), Failure> {
+    use sim_cli::compare::{self, CompareError, Controller};
+    let usage = |e: CompareError| Failure::Invalid(e.to_string());
+    let scenarios = compare::load_scenarios(&args.scenarios).map_err(usage)?;
+    let controllers = match &args.controllers {
+        Some(names) => compare::parse_controllers(names).map_err(usage)?,
+        None => Controller::all(),
+    };
+    let pairs = compare::pairs(&scenarios, &controllers, args.duration);
+    let jobs = args.jobs.map_or_else(
+        || std::thread::available_parallelism().map_or(1, |n| n.get()),
+        |j| j as usize,
+    );
+    let stop = stop_on_signals()?;
+    let started = std::time::Instant::now();
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let total = pairs.len();
+    let on_done = |row: &compare::Row, wall: std::time::Duration| {
+        let k = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        if !args.quiet {
+            eprintln!(
+                "[{k}/{total}] {} / {}: {} ({:.2} s)",
+                row.scenario,
+                row.controller,
+                row.headline.status.as_str(),
+                wall.as_secs_f64()
+            );
+        }
+    };
+    let result = compare::run(&pairs, jobs, Some(&stop), &on_done)
+        .map_err(|e| Failure::Run(e.to_string()))?;
+    compare::write(&result, &args.out).map_err(|e| Failure::Run(e.to_string()))?;
+    if args.quiet {
+        println!("{}", args.out.display());
+    } else {
+        print!("{}", compare::markdown(&result));
+        eprintln!(
+            "{} of {total} pairs in {:.1} s wall ({jobs} jobs); open {}",
+            result.rows.len(),
+            started.elapsed().as_secs_f64(),
+            args.out.join("index.html").display()
+        );
+    }
+    if result.interrupted() {
+        return Err(Failure::Interrupted(format!(
+            "compare interrupted: {} of {total} pairs ran ({} stopped before the end); the outputs in {} hold those",
+            result.rows.len(),
+            result.interrupted_rows(),
+            args.out.display()
+        )));
+    }
+    Ok(())
+}
+
 impl From<sim_cli::sweep::SweepCliError> for Failure {
     fn from(e: sim_cli::sweep::SweepCliError) -> Self {
         match e.exit_code() {
@@ -293,6 +378,7 @@ fn main() -> ExitCode {
         Some(Command::Merge(args)) => sim_cli::sweep::merge_command(args)
             .map(drop)
             .map_err(Failure::from),
+        Some(Command::Compare(args)) => compare(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
