@@ -1,6 +1,8 @@
 //! `cargo xtask ci`: what CI runs, the one definition (`.ci/run` installs
 //! what the machine lacks and calls this): formatting, lints, the tests,
-//! the examples, `verify --quick`, `asm`. Stops at the first failure.
+//! the examples, `verify --quick`, `asm`, and last `slurm` (the sweep on a
+//! one-node Slurm cluster, which installs Slurm itself if missing). Stops
+//! at the first failure.
 //!
 //! Property tests draw their cases from `PROPTEST_RNG_SEED`: set here to a
 //! fixed seed unless the caller chose one, so that a CI run is reproducible
@@ -82,5 +84,9 @@ pub fn run() -> ExitCode {
         }
     }
     eprintln!("== cargo xtask asm");
-    crate::asm::run()
+    if crate::asm::run() != ExitCode::SUCCESS {
+        return ExitCode::FAILURE;
+    }
+    eprintln!("== cargo xtask slurm");
+    crate::slurm::run(&[])
 }

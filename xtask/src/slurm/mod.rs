@@ -8,7 +8,9 @@
 //! idle ([`cluster`]); build `sim` in release; submit the example study
 //! (`crates/sim/scenarios/paper-sweep.toml`, cut to `--cases N`, 16 by
 //! default) as an array job of 4 shards and a merge job that depends on it,
-//! and wait for both ([`jobs`]); run the same study in one process; check
+//! preempt one running task (`scontrol requeue`) and check that its second
+//! run resumed its journal, and wait for both jobs ([`jobs`]); run the same
+//! study in one process; check
 //! that the merged outputs are those of the one process, byte for byte but
 //! for `summary.json`'s `wall_time_s` ([`compare`]); stop the daemons and
 //! print one line, `PASS` with the timings. Any failure exits non-zero with
@@ -18,8 +20,9 @@
 //! variables, because what it guards is the path a user takes: the batch
 //! script of `docs/cluster.md`, `sim sweep` finding its shard in
 //! `SLURM_ARRAY_TASK_ID` / `SLURM_ARRAY_TASK_COUNT` with no `--shard`
-//! argument, the `afterok` dependency, and shards that run two at a time on
-//! two CPUs and in any order. Everything it starts is private to the state
+//! argument, the `afterok` dependency, a task stopped and requeued that
+//! continues with `--resume`, and shards that run two at a time on two
+//! CPUs and in any order. Everything it starts is private to the state
 //! folder (munged's key and socket too) and is stopped on every way out;
 //! with `--keep-running` the cluster stays up for experiments
 //! (`SLURM_CONF=target/slurm/slurm.conf`) until `cargo xtask slurm --stop`
@@ -231,7 +234,8 @@ fn build_sim() -> Result<PathBuf, Fail> {
             "the release build of sim failed ({status})"
         )));
     }
-    Ok(crate::asm::target_dir().join("release").join("sim"))
+    let sim = crate::asm::target_dir().join("release").join("sim");
+    Ok(sim.canonicalize().unwrap_or(sim))
 }
 
 /// How long the array may take: generous for a study of `cases` cases on
@@ -282,6 +286,12 @@ fn run_single(s: &Sweep) -> Result<(), Fail> {
 /// The test; the PASS line.
 fn test(opts: &Options) -> Result<String, Fail> {
     let total = Instant::now();
+    if !install::is_root() {
+        return Err(Fail::new(
+            "the cluster's daemons run as root (SlurmUser=root, jobs as root): \
+             run this as root",
+        ));
+    }
     let layout = layout()?;
     // Declared first, dropped last: the cluster stops before the folder is
     // released.
