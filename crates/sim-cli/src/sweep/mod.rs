@@ -274,13 +274,17 @@ struct ShardFile<'a> {
     study: &'a Manifest,
 }
 
-fn progress_bar(total: u64, done: u64) -> ProgressBar {
+/// `[####----] 40/192 runs  2 failed  12s elapsed  ETA 45s` on stderr
+/// (hidden when stderr is not a terminal).
+fn progress_bar(total: u64, done: u64, failures: usize) -> ProgressBar {
     let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
-    let style =
-        ProgressStyle::with_template("[{bar:30}] {pos}/{len} runs  {msg}  {per_sec}  ETA {eta}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("#>-");
+    let style = ProgressStyle::with_template(
+        "[{bar:30}] {pos}/{len} runs  {msg}  {elapsed} elapsed  ETA {eta}",
+    )
+    .unwrap_or_else(|_| ProgressStyle::default_bar())
+    .progress_chars("#>-");
     bar.set_style(style);
+    bar.set_message(format!("{failures} failed"));
     bar.set_position(done);
     bar.reset_eta();
     bar.enable_steady_tick(Duration::from_millis(200));
@@ -334,15 +338,12 @@ pub fn run_study(study: &Study, opts: &SweepOptions) -> Result<SweepReport, Swee
         ProgressMode::Auto => pending.len() > 1,
         ProgressMode::Always => true,
     };
-    let bar = show.then(|| progress_bar(total, resumed as u64));
     let mut rows = done;
     let mut failures = rows
         .iter()
         .filter(|r| r.status != sim::headline::CaseStatus::Completed)
         .count();
-    if let Some(bar) = &bar {
-        bar.set_message(format!("{failures} failed"));
-    }
+    let bar = show.then(|| progress_bar(total, resumed as u64, failures));
     let jobs = opts.jobs.unwrap_or_else(default_jobs);
     let all_ran = run_rows(
         study,
