@@ -14,9 +14,11 @@
 //! (failure, panic). Every process started for the cluster carries the
 //! environment variable [`MARKER`] set to the state folder, and so does
 //! every process Slurm starts from them (`slurmstepd`, the jobs); after the
-//! daemons, whatever still carries it is stopped too. The same search
-//! finds a cluster an earlier run left behind (`--keep-running`, or a run
-//! killed before it could clean up) and stops it before a new one starts.
+//! daemons, whatever still carries it is stopped too. A run killed by a
+//! signal runs no `Drop`: a watchdog, this program again in a process
+//! group of its own, then stops the cluster ([`start_watchdog`]). The same
+//! search finds a cluster an earlier run left behind (`--keep-running`)
+//! and stops it before a new one starts.
 
 use std::fs;
 use std::io::Read;
@@ -254,6 +256,55 @@ impl Drop for Lock {
     }
 }
 
+/// How often the watchdog looks whether the run it guards still lives.
+const WATCH_PERIOD: Duration = Duration::from_millis(200);
+
+/// The process id the lock file of `layout` names, if it names one.
+fn lock_holder(layout: &Layout) -> Option<u32> {
+    fs::read_to_string(layout.lock())
+        .ok()
+        .and_then(|s| s.trim().parse().ok())
+}
+
+/// Start this run's watchdog: this program again (`slurm --watch PID`), in
+/// a process group of its own so that the terminal's Ctrl-C, which ends
+/// this process before any `Drop` runs, does not reach it. It waits for
+/// this process to end; if the lock is then still this process's (the run
+/// was killed, not finished), it stops the cluster. Not waited for: once
+/// this process has ended normally it ends within [`WATCH_PERIOD`].
+pub(super) fn start_watchdog(layout: &Layout) -> Result<(), Fail> {
+    use std::os::unix::process::CommandExt;
+    let exe = std::env::current_exe()
+        .map_err(|e| Fail::new(format!("cannot find this program's path: {e}")))?;
+    let log_path = layout.dir.join("watchdog.log");
+    let log = fs::File::create(&log_path)
+        .map_err(|e| Fail::new(format!("cannot create {}: {e}", log_path.display())))?;
+    Command::new(exe)
+        .args(["slurm", "--watch", &std::process::id().to_string()])
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(log)
+        .process_group(0)
+        .spawn()
+        .map_err(|e| Fail::new(format!("cannot start the watchdog: {e}")))?;
+    Ok(())
+}
+
+/// `--watch PID`: the watchdog's loop (see [`start_watchdog`]).
+pub(super) fn watch(layout: &Layout, pid: u32) {
+    while alive(pid) {
+        if lock_holder(layout) != Some(pid) {
+            return;
+        }
+        std::thread::sleep(WATCH_PERIOD);
+    }
+    if lock_holder(layout) == Some(pid) {
+        eprintln!("the run {pid} ended without stopping its cluster");
+        stop_leftovers(&layout.dir, "its processes");
+        let _ = fs::remove_file(layout.lock());
+    }
+}
+
 /// A daemon started by this run.
 struct Daemon {
     /// Its program's name, for messages.
@@ -294,6 +345,11 @@ impl Cluster {
         let conf_path = cluster.layout.conf();
         fs::write(&conf_path, conf)
             .map_err(|e| Fail::new(format!("cannot write {}: {e}", conf_path.display())))?;
+        for dir in ["state", "spool"] {
+            let path = cluster.layout.dir.join(dir);
+            fs::create_dir_all(&path)
+                .map_err(|e| Fail::new(format!("cannot create {}: {e}", path.display())))?;
+        }
         let conf_arg = conf_path.display().to_string();
         cluster.spawn("slurmctld", &["-D", "-f", &conf_arg])?;
         cluster.spawn("slurmd", &["-D", "-f", &conf_arg, "-N", &node.name])?;
@@ -424,7 +480,7 @@ impl Cluster {
     }
 
     /// Fail if one of the daemons has exited.
-    fn check_daemons(&mut self) -> Result<(), Fail> {
+    pub(super) fn check_daemons(&mut self) -> Result<(), Fail> {
         for i in 0..self.daemons.len() {
             let d = &mut self.daemons[i];
             if let Ok(Some(status)) = d.child.try_wait() {

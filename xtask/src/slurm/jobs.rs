@@ -252,7 +252,7 @@ fn tally(records: &[Record]) -> String {
 /// Poll job `id` until every record is final, printing each change of its
 /// states; the final records, or a failure after `timeout`.
 pub(super) fn wait(
-    cluster: &Cluster,
+    cluster: &mut Cluster,
     id: &str,
     what: &str,
     timeout: Duration,
@@ -260,6 +260,7 @@ pub(super) fn wait(
     let start = Instant::now();
     let mut last = String::new();
     loop {
+        cluster.check_daemons()?;
         let text = cluster
             .query("scontrol", &["show", "job", "-o", id])
             .map_err(|e| cluster.fail(format!("{what} (job {id}): {e}")))?;
@@ -350,13 +351,14 @@ fn record(cluster: &Cluster, id: &str) -> Result<Record, Fail> {
 /// then runs the same script, and `--resume` keeps its journal's rows.
 /// `None` if every task finished before one could be caught running.
 pub(super) fn preempt_one(
-    cluster: &Cluster,
+    cluster: &mut Cluster,
     s: &Sweep,
     array: &str,
     timeout: Duration,
 ) -> Result<Option<Preemption>, Fail> {
     let start = Instant::now();
     let (task, rows) = 'found: loop {
+        cluster.check_daemons()?;
         let text = cluster
             .query("scontrol", &["show", "job", "-o", array])
             .map_err(|e| cluster.fail(format!("shards (job {array}): {e}")))?;

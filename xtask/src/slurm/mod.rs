@@ -63,6 +63,8 @@ struct Options {
     cases: u32,
     /// Only stop a cluster left running, and exit.
     stop: bool,
+    /// Be the watchdog of the run with this process id (internal).
+    watch: Option<u32>,
 }
 
 impl Options {
@@ -72,6 +74,7 @@ impl Options {
             keep_running: false,
             cases: DEFAULT_CASES,
             stop: false,
+            watch: None,
         };
         let mut args = args.iter();
         while let Some(arg) = args.next() {
@@ -84,6 +87,11 @@ impl Options {
                         value.parse().ok().filter(|&n| n > 0).ok_or_else(|| {
                             format!("--cases: `{value}` is not a positive number")
                         })?;
+                }
+                "--watch" => {
+                    let value = args.next().ok_or("--watch needs a process id")?;
+                    let pid = value.parse().map_err(|_| format!("--watch: `{value}`"))?;
+                    opts.watch = Some(pid);
                 }
                 other => return Err(format!("unknown argument `{other}`")),
             }
@@ -160,6 +168,12 @@ pub fn run(args: &[String]) -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    if let Some(pid) = opts.watch {
+        if let Ok(layout) = layout() {
+            cluster::watch(&layout, pid);
+        }
+        return ExitCode::SUCCESS;
+    }
     let result = if opts.stop { stop() } else { test(&opts) };
     match result {
         Ok(line) => {
@@ -297,6 +311,7 @@ fn test(opts: &Options) -> Result<String, Fail> {
     // released.
     let _lock = Lock::take(&layout)?;
     cluster::reset(&layout)?;
+    cluster::start_watchdog(&layout)?;
 
     let start = Instant::now();
     let tools = install::ensure(&layout.dir.join("apt.log"))?;
@@ -350,8 +365,8 @@ fn test(opts: &Options) -> Result<String, Fail> {
     let after = format!("--dependency=afterok:{array}");
     let merge = jobs::submit(&mut cluster, &merge_path, &[&after], &sweep.dir)?;
     let timeout = array_timeout(opts.cases);
-    let preempted = jobs::preempt_one(&cluster, &sweep, &array, timeout)?;
-    let records = jobs::wait(&cluster, &array, "shards", timeout)?;
+    let preempted = jobs::preempt_one(&mut cluster, &sweep, &array, timeout)?;
+    let records = jobs::wait(&mut cluster, &array, "shards", timeout)?;
     jobs::check_completed(&records, &format!("the shards (job {array})"), |r| {
         r.task
             .parse()
@@ -370,7 +385,7 @@ fn test(opts: &Options) -> Result<String, Fail> {
         }
     };
     let start = Instant::now();
-    let records = jobs::wait(&cluster, &merge, "merge", Duration::from_secs(60))?;
+    let records = jobs::wait(&mut cluster, &merge, "merge", Duration::from_secs(60))?;
     jobs::check_completed(&records, &format!("the merge (job {merge})"), |_| {
         sweep.merge_log()
     })?;
