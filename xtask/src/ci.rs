@@ -1,6 +1,7 @@
 //! `cargo xtask ci`: what CI runs, the one definition (`.ci/run` installs
 //! what the machine lacks and calls this): formatting, lints, the tests,
-//! the examples, `verify --quick`, `asm`, and last `slurm` (the sweep on a
+//! the examples, `verify --quick`, `asm`, `report --check` (the committed
+//! reproduction report is what `sim report` writes), and last `slurm` (the sweep on a
 //! one-node Slurm cluster, which installs Slurm itself if missing). Stops
 //! at the first failure.
 //!
@@ -85,6 +86,10 @@ pub fn run() -> ExitCode {
     }
     eprintln!("== cargo xtask asm");
     if crate::asm::run() != ExitCode::SUCCESS {
+        return ExitCode::FAILURE;
+    }
+    eprintln!("== cargo xtask report --check");
+    if crate::report::run(&["--check".to_owned()]) != ExitCode::SUCCESS {
         return ExitCode::FAILURE;
     }
     eprintln!("== cargo xtask slurm");

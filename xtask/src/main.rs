@@ -14,6 +14,9 @@
 //! - `verify`: the verification suite (crate `verify`): the properties the
 //!   controller's argument rests on, by proptest, with a report in
 //!   `target/verify/`.
+//! - `report`: regenerate the reproduction report (`docs/reproduction.md`,
+//!   its HTML and figures) by `sim report`; `--check` compares a fresh one
+//!   with the committed one, byte for byte.
 //! - `slurm`: the Monte Carlo sweep on a one-node Slurm cluster started on
 //!   this machine (Slurm and munge installed from Debian's packages if
 //!   missing), its merged outputs checked against one process's.
@@ -21,6 +24,7 @@
 mod asm;
 mod bench;
 mod ci;
+mod report;
 mod slurm;
 mod verify;
 
@@ -35,6 +39,8 @@ commands:
           [--quick] [--save NAME | --against NAME]
   verify  the verification suite: boundedness and the laws behind it, by proptest
           [--quick] [--cases N] [--seed S] [--only NAME] [--list]
+  report  regenerate docs/reproduction.md, its HTML and figures (sim report)
+          [--check: compare a fresh report with the committed one]
   slurm   the sweep as array jobs on a one-node Slurm cluster of this machine,
           merged and compared with one process [--keep-running] [--cases N];
           --stop stops a cluster left running
@@ -47,6 +53,7 @@ fn main() -> ExitCode {
         Some("asm") => asm::run(),
         Some("bench") => bench::run(&args[1..]),
         Some("verify") => verify::run(&args[1..]),
+        Some("report") => report::run(&args[1..]),
         Some("slurm") => slurm::run(&args[1..]),
         Some("help") | Some("--help") | Some("-h") => {
             println!("{USAGE}");

@@ -18,6 +18,7 @@ mod error;
 pub mod estimate;
 pub mod output;
 pub mod progress;
+pub mod report;
 pub mod sweep;
 
 pub use error::RunError;

@@ -60,14 +60,60 @@ enum Command {
     /// table), 2 for an unknown scenario or controller, 130 when
     /// interrupted (the pairs that finished are written).
     Compare(CompareArgs),
+    /// Regenerate the reproduction report (docs/reproduction.md, its HTML and figures).
+    Report(ReportArgs),
+}
+
+#[derive(Args, Debug)]
+struct ReportArgs {
+    /// Where reproduction.md, reproduction.html and reproduction/ go.
+    #[arg(long, value_name = "DIR", default_value = "docs")]
+    out: PathBuf,
+    /// Scratch folder for the runs' own outputs.
+    #[arg(long, value_name = "DIR", default_value = "out/report")]
+    work: PathBuf,
+    /// Runs at once [default: every core].
+    #[arg(long, value_name = "N")]
+    jobs: Option<usize>,
+    /// Print only the files written.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+fn report(args: &ReportArgs) -> Result<(), Failure> {
+    use sim_cli::report::{ReportError, ReportOptions, generate};
+    let opts = ReportOptions {
+        out_dir: args.out.clone(),
+        work_dir: args.work.clone(),
+        jobs: args
+            .jobs
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
+        stop: Some(stop_on_signals()?),
+    };
+    match generate(&opts) {
+        Ok(files) => {
+            for f in files
+                .iter()
+                .filter(|f| !args.quiet || f.extension().is_some_and(|e| e == "md"))
+            {
+                println!("{}", f.display());
+            }
+            Ok(())
+        }
+        Err(ReportError::Interrupted) => Err(Failure::Interrupted(
+            "report interrupted; nothing was rewritten".into(),
+        )),
+        Err(e) => Err(Failure::Run(e.to_string())),
+    }
 }
 
 /// Edits applied to a scenario before it is validated, in this order:
 /// --controller, --duration, then every --set.
 #[derive(Args, Debug, Default)]
 struct Edits {
-    /// Replace the controller by a paper variant.
-    #[arg(long, value_name = "NAME", value_parser = ["nn", "nn-plain", "pd", "pd-smc"])]
+    /// Replace the controller by a named one: the paper's family or a
+    /// model-based baseline (see `sim list`).
+    #[arg(long, value_name = "NAME", value_parser = VariantName::NAMES)]
     controller: Option<String>,
     /// Replace the run length (s); must be a whole number of samples.
     #[arg(long, value_name = "S")]
@@ -379,6 +425,7 @@ fn main() -> ExitCode {
             .map(drop)
             .map_err(Failure::from),
         Some(Command::Compare(args)) => compare(args),
+        Some(Command::Report(args)) => report(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
