@@ -553,7 +553,13 @@ impl Cluster {
     /// Cancel the jobs still queued, stop the daemons (newest first), then
     /// whatever else of the cluster still runs.
     fn stop(&mut self) {
-        if !self.jobs.is_empty() && self.daemons.iter().any(|d| d.name == "slurmctld") {
+        // Only a live controller answers; a client asking a dead one would
+        // wait for its timeouts.
+        let controller_up = self
+            .daemons
+            .iter_mut()
+            .any(|d| d.name == "slurmctld" && matches!(d.child.try_wait(), Ok(None)));
+        if !self.jobs.is_empty() && controller_up {
             let queued = self
                 .query("squeue", &["-h", "-o", "%i"])
                 .unwrap_or_default();

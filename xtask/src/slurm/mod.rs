@@ -1,20 +1,20 @@
 //! `cargo xtask slurm [--keep-running] [--cases N]`: the Monte Carlo sweep
 //! on a real Slurm cluster of one node, this machine, checked against the
-//! same study run in one process.
+//! same study run in one process (`--stop` stops a cluster left running).
 //!
 //! Steps: install Slurm and munge from Debian's packages if a program is
 //! missing ([`install`]); start munged, slurmctld and slurmd from a
 //! `slurm.conf` written into `target/slurm/` and wait for the node to be
 //! idle ([`cluster`]); build `sim` in release; submit the example study
 //! (`crates/sim/scenarios/paper-sweep.toml`, cut to `--cases N`, 16 by
-//! default) as an array job of 4 shards and a merge job that depends on it,
-//! preempt one running task (`scontrol requeue`) and check that its second
-//! run resumed its journal, and wait for both jobs ([`jobs`]); run the same
-//! study in one process; check
-//! that the merged outputs are those of the one process, byte for byte but
-//! for `summary.json`'s `wall_time_s` ([`compare`]); stop the daemons and
-//! print one line, `PASS` with the timings. Any failure exits non-zero with
-//! what failed and the tails of the logs that say why.
+//! default) as an array job of 4 shards and a merge job that depends on
+//! it, preempt one running task (`scontrol requeue`) and check that its
+//! second run resumed its journal, and wait for both jobs ([`jobs`]); run
+//! the same study in one process; check that the merged outputs are those
+//! of the one process, byte for byte but for `summary.json`'s
+//! `wall_time_s` ([`compare`]); stop the daemons and print one line,
+//! `PASS` with the timings. Any failure exits non-zero with what failed
+//! and the tails of the logs that say why.
 //!
 //! Design: the test is a real cluster, not a mock of Slurm's environment
 //! variables, because what it guards is the path a user takes: the batch
@@ -23,10 +23,11 @@
 //! argument, the `afterok` dependency, a task stopped and requeued that
 //! continues with `--resume`, and shards that run two at a time on two
 //! CPUs and in any order. Everything it starts is private to the state
-//! folder (munged's key and socket too) and is stopped on every way out;
-//! with `--keep-running` the cluster stays up for experiments
-//! (`SLURM_CONF=target/slurm/slurm.conf`) until `cargo xtask slurm --stop`
-//! or the next run. No systemd: the daemons are plain child processes.
+//! folder (munged's key and socket too) and is stopped on every way out,
+//! a signal included (a watchdog process); with `--keep-running` the
+//! cluster stays up for experiments (`SLURM_CONF=target/slurm/slurm.conf`)
+//! until `cargo xtask slurm --stop` or the next run. No systemd: the
+//! daemons are plain child processes.
 
 mod cluster;
 mod compare;
@@ -47,8 +48,8 @@ const STUDY: &str = "crates/sim/scenarios/paper-sweep.toml";
 /// another and finish out of order.
 const SHARDS: u32 = 4;
 
-/// The cases the study is cut to without `--cases`: about a minute's work
-/// on two CPUs.
+/// The cases the study is cut to without `--cases`: 48 runs of 20 s,
+/// about 15 s of the whole test on two CPUs.
 const DEFAULT_CASES: u32 = 16;
 
 /// The usage line.
@@ -460,6 +461,9 @@ mod tests {
         assert!(Options::parse(&strings(&["--cases"])).is_err());
         assert!(Options::parse(&strings(&["--stop", "--keep-running"])).is_err());
         assert!(Options::parse(&strings(&["--shards", "2"])).is_err());
+        let o = Options::parse(&strings(&["--watch", "42"])).unwrap();
+        assert_eq!(o.watch, Some(42));
+        assert!(Options::parse(&strings(&["--watch", "me"])).is_err());
     }
 
     #[test]
