@@ -59,6 +59,9 @@ class MjRobot:
     qpos_adr: np.ndarray
     dof_adr: np.ndarray
     tool: str
+    #: Links whose inertial frame had to be repaired after MuJoCo's import
+    #: (empty on mujoco >= 3.14; see :func:`load_ur5e`).
+    repaired: tuple = ()
 
     @property
     def dof(self) -> int:
@@ -123,6 +126,12 @@ def load_ur5e(
     gear 1 on each joint in the project's order, and a site ``tool0`` at the
     origin of the link ``tool0`` (wrist_3_link's fixed child, 0.0996 m along
     its z axis).
+
+    MuJoCo before 3.14.0 drops the rotation of a URDF inertial frame
+    (``<inertial><origin rpy>``) when it compiles; the bodies whose compiled
+    inertia is not the URDF's are then given their tensor in the body frame
+    and the model compiled again (``MjRobot.repaired`` names them; empty on
+    3.14 and later, where MuJoCo's import is right as it is).
     """
     spec = mujoco.MjSpec.from_file(str(path or UR5E_URDF))
     spec.compiler.fusestatic = fusestatic
@@ -145,7 +154,93 @@ def load_ur5e(
         a.forcelimited = mujoco.mjtLimited.mjLIMITED_FALSE
     tool = _urdf_fixed_child_origin(path or UR5E_URDF, "tool0")
     spec.body("wrist_3_link").add_site(name="tool0", pos=tool)
-    return _robot(spec.compile(), UR5E_JOINTS, "tool0")
+    model = spec.compile()
+    repaired = _repair_inertial_frames(spec, model, path or UR5E_URDF)
+    if repaired:
+        model = spec.compile()
+        if _repair_inertial_frames(spec, model, path or UR5E_URDF, check_only=True):
+            raise RuntimeError("the inertias still differ from the URDF's after the repair")
+    robot = _robot(model, UR5E_JOINTS, "tool0")
+    robot.repaired = tuple(repaired)
+    return robot
+
+
+def _rpy_matrix(rpy) -> np.ndarray:
+    """URDF's roll-pitch-yaw: ``Rz(yaw) Ry(pitch) Rx(roll)`` (fixed axes x, y, z)."""
+    r, p, y = rpy
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+    rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+    return rz @ ry @ rx
+
+
+def _quat_matrix(q) -> np.ndarray:
+    out = np.zeros(9)
+    mujoco.mju_quat2Mat(out, np.asarray(q, dtype=float))
+    return out.reshape(3, 3)
+
+
+def urdf_inertials(path) -> dict:
+    """Each link's ``<inertial>`` as ``(mass, com, I)`` in the link's frame:
+    ``I = R I_urdf R^T`` with ``R`` the inertial origin's ``rpy``."""
+    import xml.etree.ElementTree as ET
+
+    out = {}
+    for link in ET.parse(str(path)).getroot().iter("link"):
+        inertial = link.find("inertial")
+        if inertial is None:
+            continue
+        o = inertial.find("origin")
+        xyz = [float(v) for v in (o.get("xyz", "0 0 0") if o is not None else "0 0 0").split()]
+        rpy = [float(v) for v in (o.get("rpy", "0 0 0") if o is not None else "0 0 0").split()]
+        i = inertial.find("inertia")
+        g = {k: float(i.get(k, "0")) for k in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")}
+        tensor = np.array(
+            [[g["ixx"], g["ixy"], g["ixz"]], [g["ixy"], g["iyy"], g["iyz"]], [g["ixz"], g["iyz"], g["izz"]]]
+        )
+        rot = _rpy_matrix(rpy)
+        out[link.get("name")] = (
+            float(inertial.find("mass").get("value")),
+            np.array(xyz),
+            rot @ tensor @ rot.T,
+        )
+    return out
+
+
+def _repair_inertial_frames(spec, model, path, check_only: bool = False) -> list:
+    """The links whose compiled inertia (in the body frame) is not the URDF's.
+
+    MuJoCo before 3.14.0 compiles a URDF ``<inertial>`` without the rotation of
+    its ``<origin rpy>`` (the tensor stays in the inertial frame's axes): on this
+    UR5e the shoulder and both wrist-1/2 links, whose cylinders' axes the rpy
+    turns. Each such body is given its tensor in the body frame (``fullinertia``,
+    ``iquat`` the identity), which every version compiles the same way; with
+    ``check_only`` nothing is changed.
+    """
+    bad = []
+    for name, (mass, com, tensor) in urdf_inertials(path).items():
+        bid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
+        if bid < 0 or mass == 0.0:
+            continue  # fused into its parent, or massless
+        rot = _quat_matrix(model.body_iquat[bid])
+        compiled = rot @ np.diag(model.body_inertia[bid]) @ rot.T
+        scale = np.max(np.abs(tensor))
+        if (
+            abs(model.body_mass[bid] - mass) <= 1e-12 * mass
+            and np.max(np.abs(model.body_ipos[bid] - com)) <= 1e-12
+            and np.max(np.abs(compiled - tensor)) <= 1e-9 * scale
+        ):
+            continue
+        bad.append(name)
+        if not check_only:
+            body = spec.body(name)
+            body.ipos = com
+            body.iquat = [1.0, 0.0, 0.0, 0.0]
+            body.fullinertia = [
+                tensor[0, 0], tensor[1, 1], tensor[2, 2], tensor[0, 1], tensor[0, 2], tensor[1, 2]
+            ]
+    return bad
 
 
 def _urdf_fixed_child_origin(path, child: str) -> list:

@@ -8,9 +8,9 @@ not the nnrobot package. The agreement is round-off: each quantity's largest
 difference, relative to the largest entry of the same row, is printed
 (``pytest -s``) and must stay below the bounds below.
 
-Measured (mujoco 4.2.0 and 3.3.7, numpy 2): cylinder M 6.7e-16, bias 2.8e-16,
-G exact, tau 6.2e-16, qdd 4.1e-15; UR5e M 2.3e-15, bias 1.6e-15, G 2.2e-15,
-tau 2.9e-15, qdd 1.9e-13 (M's condition number).
+Measured (mujoco 4.2.0, 3.17.0 and 3.3.7, numpy 2): cylinder M 6.7e-16, bias
+4.2e-16, G exact, tau 6.8e-16, qdd 1.1e-15; UR5e M 2.6e-15, bias 5.6e-15,
+G 2.0e-15, tau 3.7e-15, qdd 1.2e-13 (M's condition number).
 """
 
 import sys
@@ -93,6 +93,13 @@ def test_ur5e_dynamics_match_robot_model(fusestatic):
     assert m.jnt_actfrclimited.all()  # <limit effort>: the actuator force range
     np.testing.assert_allclose(m.jnt_actfrcrange[:, 1], [150, 150, 150, 28, 28, 28])
     assert m.nbody == (7 if fusestatic else 9)  # base_link and tool0 fused, or kept
+    # MuJoCo before 3.14.0 loses the rotation of a URDF inertial frame: the
+    # three links whose <inertial><origin rpy> turns their cylinder (M off by
+    # 0.6 % relative, tau by 0.8 %, qdd by 24 % on these states with 3.3.7)
+    # are then repaired by the loader; from 3.14.0 on the import is right.
+    version = tuple(int(x) for x in mujoco.__version__.split(".")[:2])
+    rotated = ("shoulder_link", "wrist_1_link", "wrist_2_link")
+    assert robot.repaired == (() if version >= (3, 14) else rotated)
     _check(
         f"ur5e (fusestatic={fusestatic})",
         mm.compare("ur5e", robot, states),
