@@ -36,7 +36,7 @@ fn the_example_parses_and_its_first_cases_run() {
     assert_eq!(s.name(), "paper-sweep");
     assert_eq!(s.cases(), 64);
     let labels: Vec<&str> = s.controllers().iter().map(|c| c.label.as_str()).collect();
-    assert_eq!(labels, ["nn", "pd-smc", "pd"]);
+    assert_eq!(labels, ["nn", "pd-smc", "pd", "pd-g", "ct"]);
     assert!(s.vary().iter().any(|v| v.path == "plant.mass_scale"));
     // The same file with short runs (the [set] override changed): its
     // first two cases under every controller.
@@ -50,7 +50,7 @@ fn the_example_parses_and_its_first_cases_run() {
         .with_cases(2)
         .unwrap();
     for case in 0..2 {
-        for c in 0..3 {
+        for c in 0..labels.len() {
             let row = s.run_case(case, c, None);
             assert_eq!(row.status, CaseStatus::Completed, "{row:?}");
             assert_eq!(row.values.len(), s.vary().len());
