@@ -154,17 +154,26 @@ fn summary(b: &mut Vec<Block>, c: &Comparison, traced: &[(String, Trace)], sweep
         "Computed torque with the exact model (`ct`) has the lowest last-window error in {best_ct} of {} scenarios; with every mass 20 % high in its model (`ct-mass20`) it still beats `nn` in {w} of {n}.",
         scenarios.len()
     ));
-    let unmodelled: Vec<String> = ["paper-payload", "paper-friction", "paper-disturbance", "paper-combined"]
-        .iter()
-        .filter_map(|s| {
-            Some(format!(
-                "`{s}` {} against {} ({})",
-                sig(Some(last(s, "nn")?)),
-                sig(Some(last(s, "ct")?)),
-                if last(s, "nn")? < last(s, "ct")? { "`nn` lower" } else { "`ct` lower" }
-            ))
-        })
-        .collect();
+    let unmodelled: Vec<String> = [
+        "paper-payload",
+        "paper-friction",
+        "paper-disturbance",
+        "paper-combined",
+    ]
+    .iter()
+    .filter_map(|s| {
+        Some(format!(
+            "`{s}` {} against {} ({})",
+            sig(Some(last(s, "nn")?)),
+            sig(Some(last(s, "ct")?)),
+            if last(s, "nn")? < last(s, "ct")? {
+                "`nn` lower"
+            } else {
+                "`ct` lower"
+            }
+        ))
+    })
+    .collect();
     lines.push(format!(
         "Where the plant has what no model has (a payload, friction, disturbances), the network's compensation competes with the exact model's: last-window error of `nn` against `ct`: {}.",
         unmodelled.join("; ")
@@ -446,10 +455,10 @@ fn paper_table(b: &mut Vec<Block>, c: &Comparison) {
 fn comparison_table(b: &mut Vec<Block>, c: &Comparison) {
     b.push(Block::Heading(
         2,
-        "Every built-in scenario under every controller".into(),
+        "The scenarios under every controller".into(),
     ));
     b.push(Block::Para(
-        "Last-10-s (last-window) joint-error RMS, norm over joints, as `sim compare` computes it; `as-written` is a scenario's own explicit controller. A run the validator refuses (the sampled-data bound) shows `invalid`, a run that diverges `diverged`. The lowest value of each row is in bold.".into(),
+        "Last-10-s (last-window) joint-error RMS, norm over joints, as `sim compare` computes it (with no argument `sim compare` runs every built-in scenario; this table has the paper's scenario, its perturbations, the unstable sampling and the other robots). A run the validator refuses (the sampled-data bound) shows `invalid`, a run that diverges `diverged`. The lowest value of each row is in bold.".into(),
     ));
     let mut scenarios: Vec<&str> = Vec::new();
     for r in &c.rows {
@@ -461,7 +470,12 @@ fn comparison_table(b: &mut Vec<Block>, c: &Comparison) {
         .iter()
         .map(|v| v.as_str().to_string())
         .collect();
-    controllers.push(crate::compare::AS_WRITTEN.into());
+    if c.rows
+        .iter()
+        .any(|r| r.controller == crate::compare::AS_WRITTEN)
+    {
+        controllers.push(crate::compare::AS_WRITTEN.into());
+    }
     let mut rows = Vec::new();
     let mut wins = vec![0usize; controllers.len()];
     for s in &scenarios {
@@ -524,10 +538,10 @@ fn monte_carlo(b: &mut Vec<Block>, study: &Study, r: &Results) {
         .collect::<Vec<_>>()
         .join("; ");
     b.push(Block::Para(format!(
-        "`sim sweep {}`: {} ({} cases, seed {}, base `{}`). Drawn per case: {}. Each case runs under every controller with the same drawn values.",
+        "`sim sweep {} --cases {}`: {} (seed {}, base `{}`). Drawn per case: {}. Each case runs under every controller with the same drawn values.",
         study.file(),
-        study.description(),
         study.cases(),
+        study.description(),
         study.seed(),
         study.base(),
         varied

@@ -140,3 +140,35 @@ pub fn sig(x: Option<f64>) -> String {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn four_significant_digits() {
+        assert_eq!(sig(Some(0.0022766)), "0.002277");
+        assert_eq!(sig(Some(96.6107)), "96.61");
+        assert_eq!(sig(Some(1.595e-8)), "1.595e-8");
+        assert_eq!(sig(Some(123456.0)), "1.235e5");
+        assert_eq!(sig(Some(0.0)), "0");
+        assert_eq!(sig(None), "-");
+        assert_eq!(sig(Some(f64::NAN)), "NaN");
+    }
+
+    #[test]
+    fn both_renderings_hold_the_same_content() {
+        let blocks = [
+            Block::Heading(2, "A & B".into()),
+            Block::Para("`x < y` holds".into()),
+            Block::Table(vec!["a".into()], vec![vec!["1".into()]]),
+        ];
+        let md = markdown(&blocks);
+        assert!(md.starts_with("## A & B\n"));
+        assert!(md.contains("| a |\n|---|\n| 1 |\n"));
+        let html = html("t", &blocks);
+        assert!(html.contains("<h2>A &amp; B</h2>"));
+        assert!(html.contains("<p><code>x &lt; y</code> holds</p>"));
+        assert!(html.contains("<td>1</td>"));
+    }
+}
