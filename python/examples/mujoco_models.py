@@ -111,6 +111,7 @@ def load_ur5e(
     timestep: float = 1e-4,
     fusestatic: bool = True,
     keep_effort_limits: bool = True,
+    repair_inertial_frames: bool = True,
 ) -> MjRobot:
     """MuJoCo's import of the project's UR5e URDF, made a simulation model.
 
@@ -131,7 +132,9 @@ def load_ur5e(
     (``<inertial><origin rpy>``) when it compiles; the bodies whose compiled
     inertia is not the URDF's are then given their tensor in the body frame
     and the model compiled again (``MjRobot.repaired`` names them; empty on
-    3.14 and later, where MuJoCo's import is right as it is).
+    3.14 and later, where MuJoCo's import is right as it is). With
+    ``repair_inertial_frames=False`` the import is kept as MuJoCo compiled it
+    and ``repaired`` names the bodies that would have been repaired.
     """
     spec = mujoco.MjSpec.from_file(str(path or UR5E_URDF))
     spec.compiler.fusestatic = fusestatic
@@ -155,8 +158,10 @@ def load_ur5e(
     tool = _urdf_fixed_child_origin(path or UR5E_URDF, "tool0")
     spec.body("wrist_3_link").add_site(name="tool0", pos=tool)
     model = spec.compile()
-    repaired = _repair_inertial_frames(spec, model, path or UR5E_URDF)
-    if repaired:
+    repaired = _repair_inertial_frames(
+        spec, model, path or UR5E_URDF, check_only=not repair_inertial_frames
+    )
+    if repaired and repair_inertial_frames:
         model = spec.compile()
         if _repair_inertial_frames(spec, model, path or UR5E_URDF, check_only=True):
             raise RuntimeError("the inertias still differ from the URDF's after the repair")
