@@ -24,8 +24,12 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-import tomllib
 from pathlib import Path
+
+try:
+    import tomllib  # Python >= 3.11
+except ModuleNotFoundError:  # pragma: no cover
+    import tomli as tomllib
 
 import mujoco
 import numpy as np
@@ -56,22 +60,17 @@ METRICS = (
     "qd_final",
 )
 
-# The robots a MuJoCo model of this folder stands for: the scenario's
-# [robot] table must be exactly this (the MJCF's parameters), and its plant
-# without effects (friction, disturbance, payload, torque limits) or noise.
-_CYLINDRICAL = {
-    "kind": "cylindrical",
-    "m_r": 1.0,
-    "m_b": 2.0,
-    "l": 0.5,
-    "r_b": 0.1,
-    "g": 9.8,
-}
-_UR5E = {"kind": "urdf", "model": "ur5e", "g": 9.81}
+def mujoco_robot(scenario: "nnrobot.Scenario", *, check_states: int = 20) -> mujoco_models.MjRobot:
+    """The MuJoCo model of ``scenario``'s plant, or ValueError saying why there is none.
 
-
-def mujoco_robot(scenario: "nnrobot.Scenario") -> mujoco_models.MjRobot:
-    """The MuJoCo model of ``scenario``'s plant, or ValueError saying why there is none."""
+    The plant must be a bare robot (no friction, disturbance, payload, mass
+    scale, torque limit or measurement noise), the loop the sampled one with
+    RK4, and the robot one of the models here, which is checked on its
+    dynamics: MuJoCo's gravity is set to the scenario's ``g``, then at
+    ``check_states`` seeded states MuJoCo's M and bias force must be the
+    scenario robot's (``Scenario.robot()``) to 1e-12 relative, so a scenario
+    that changes a mass or a length is refused.
+    """
     doc = tomllib.loads(scenario.toml)
     robot = doc.get("robot", {})
     if doc.get("plant") or doc.get("noise"):
@@ -82,14 +81,29 @@ def mujoco_robot(scenario: "nnrobot.Scenario") -> mujoco_models.MjRobot:
     sim = doc.get("sim", {})
     if sim.get("runner", "sampled") != "sampled" or sim.get("integrator", "rk4") != "rk4":
         raise ValueError(f"{scenario.name}: only the sampled loop with RK4 is MuJoCo's mj_step")
-    if all(robot.get(k) == v for k, v in _CYLINDRICAL.items()):
+    if robot.get("kind") == "cylindrical":
         r = mujoco_models.load_cylindrical()
-    elif all(robot.get(k) == v for k, v in _UR5E.items()) and robot.get("tool", "tool0") == "tool0":
+    elif robot.get("kind") == "urdf" and robot.get("model") == "ur5e" and robot.get("tool", "tool0") == "tool0":
         r = mujoco_models.load_ur5e()
     else:
         raise ValueError(f"{scenario.name}: no MuJoCo model of the robot {robot}")
     if list(r.joints) != list(scenario.joint_names):
         raise ValueError(f"{scenario.name}: joints {scenario.joint_names}, model {r.joints}")
+    if "g" in robot:  # gravity along -z, m/s^2: the scenario's, whatever the file says
+        r.model.opt.gravity[:] = [0.0, 0.0, -float(robot["g"])]
+    plant = scenario.robot()
+    rng = np.random.default_rng(0)
+    for _ in range(check_states):
+        q = np.asarray(scenario.q0) + rng.uniform(-0.3, 0.3, r.dof)
+        qd = rng.standard_normal(r.dof)
+        mj = mujoco_models.evaluate(r, q, qd, np.zeros(r.dof), np.zeros(r.dof))
+        bias = np.asarray(plant.h(q, qd)) + np.asarray(plant.gravity(q))
+        for what, a, b in (("M", mj["M"], plant.mass_matrix(q)), ("h + G", mj["bias"], bias)):
+            if mujoco_models.rel_diff(a, b) > 1e-12:
+                raise ValueError(
+                    f"{scenario.name}: no MuJoCo model of this robot ({what} differs by "
+                    f"{mujoco_models.rel_diff(a, b):.1e} relative from {robot})"
+                )
     # The plant's RK4 takes `substeps` steps of Ts / substeps per sample.
     r.model.opt.timestep = scenario.ts / scenario.substeps
     return r

@@ -70,9 +70,10 @@ def test_import_conventions_are_inert_on_this_urdf():
     m = r.model
     assert m.opt.timestep == sc.ts and m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
     assert list(r.joints) == list(sc.joint_names)
-    # Gravity: MuJoCo's default is the scenario's.
+    # Gravity: MuJoCo's default, as the URDF import leaves it, is the scenario's.
     g = tomllib.loads(sc.toml)["robot"]["g"]
-    assert list(m.opt.gravity) == [0.0, 0.0, -g] == [0.0, 0.0, -9.81]
+    assert list(mujoco_models.load_ur5e().model.opt.gravity) == [0.0, 0.0, -g] == [0.0, 0.0, -9.81]
+    assert list(m.opt.gravity) == [0.0, 0.0, -g]
     # No <dynamics>, so nothing passive; no armature.
     assert not m.dof_damping.any() and not m.dof_frictionloss.any() and not m.dof_armature.any()
     assert not m.jnt_stiffness.any()
