@@ -300,18 +300,19 @@ def evaluate(robot: MjRobot, q, qd, qdd, u) -> dict:
 
 def sim_binary() -> Path:
     """The workspace's ``sim`` tool: ``$NNROBOT_SIM``, else ``target/release/sim``,
-    else ``target/debug/sim``, else built by ``cargo build --release -p sim-cli``."""
+    built by ``cargo build --release --locked -p sim-cli --bin sim`` if missing."""
     env = os.environ.get("NNROBOT_SIM")
     if env:
         return Path(env)
-    for p in (REPO / "target" / "release" / "sim", REPO / "target" / "debug" / "sim"):
-        if p.exists():
-            return p
-    cargo = shutil.which("cargo")
-    if cargo is None:
-        raise FileNotFoundError("no sim binary (target/release/sim) and no cargo to build it")
-    subprocess.run([cargo, "build", "--release", "-p", "sim-cli"], cwd=REPO, check=True)
-    return REPO / "target" / "release" / "sim"
+    path = REPO / "target" / "release" / "sim"
+    if not path.is_file():
+        cargo = shutil.which("cargo")
+        if cargo is None:
+            raise FileNotFoundError("no sim binary (target/release/sim) and no cargo to build it")
+        subprocess.run(
+            [cargo, "build", "--release", "--locked", "-p", "sim-cli", "--bin", "sim"], cwd=REPO, check=True
+        )
+    return path
 
 
 def sim_model_eval(robot: str, states: np.ndarray) -> list:
