@@ -60,7 +60,8 @@ METRICS = (
     "qd_final",
 )
 
-def mujoco_robot(scenario: "nnrobot.Scenario", *, check_states: int = 20) -> mujoco_models.MjRobot:
+
+def mujoco_robot(scenario: nnrobot.Scenario, *, check_states: int = 20) -> mujoco_models.MjRobot:
     """The MuJoCo model of ``scenario``'s plant, or ValueError saying why there is none.
 
     The plant must be a bare robot (no friction, disturbance, payload, mass
