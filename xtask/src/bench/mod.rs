@@ -5,8 +5,8 @@
 //! The benches print dozens of criterion ids; the question "is this revision
 //! faster" needs about ten of them: both networks' bases, the controller
 //! step, the RK4 plant step, one sample, the 60 s loop on one and on two
-//! threads, `sim run paper` end to end, and the real-time factors that
-//! follow. [`ROWS`] maps each to the criterion id that measures it. The
+//! threads, a sweep's executor on one and on two threads, `sim run paper`
+//! end to end, and the real-time factors that follow. [`ROWS`] maps each to the criterion id that measures it. The
 //! table is printed and written to `target/bench/report.md` and
 //! `target/bench/report.json`.
 //!

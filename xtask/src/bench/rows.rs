@@ -112,6 +112,16 @@ pub(super) const ROWS: &[Row] = &[
         "io",
         Some("run_paper_end_to_end"),
     ),
+    Row::time(
+        "sweep of 8 short runs, 1 thread (the 2-thread speed-up is the ratio)",
+        "sweep",
+        Some("threads-1"),
+    ),
+    Row::time(
+        "sweep of 8 short runs, 2 threads",
+        "sweep",
+        Some("threads-2"),
+    ),
     Row::factor(
         "real-time factor, 60 s loop on one thread",
         "run",
