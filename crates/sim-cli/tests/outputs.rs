@@ -223,3 +223,89 @@ fn invalid_scenario_writes_nothing() {
     ));
     assert!(!dir.exists());
 }
+
+/// Law: a recorder handed to `Prepared::run_recording` sees every sample of
+/// the run (so the rows of `timeseries.csv`, value for value) and changes no
+/// output; `RunSummary::to_json` of the run's values is the `summary.json`
+/// written (the document a library caller gets without writing files).
+#[test]
+fn an_extra_recorder_sees_the_run_and_changes_no_output() {
+    use sim::Recorder;
+    use sim::record::SampleRecord;
+    use sim_cli::output::RunSummary;
+    use sim_cli::output::timeseries::{Columns, is_logged};
+
+    struct Rows {
+        columns: Columns,
+        log_every: u64,
+        samples: u64,
+        rows: Vec<Vec<f64>>,
+    }
+    impl Recorder for Rows {
+        fn wants_summaries(&self, k: u64, n: u64) -> bool {
+            is_logged(k, n, self.log_every)
+        }
+        fn record(&mut self, s: &SampleRecord<'_>) -> Result<(), sim::SimError> {
+            self.samples += 1;
+            let mut row = vec![0.0; self.columns.len()];
+            if is_logged(s.k, s.n_samples, self.log_every) && self.columns.fill(s, &mut row) {
+                self.rows.push(row);
+            }
+            Ok(())
+        }
+    }
+
+    let s = registry::scenario("paper").unwrap().with_duration(0.25);
+    let plain = out_dir("extra_recorder_plain");
+    run_scenario(&s, &opts(&plain, false)).unwrap();
+    let dir = out_dir("extra_recorder");
+    let o = opts(&dir, false);
+    let prepared = sim_cli::prepare(&s, &o).unwrap();
+    let built = prepared.built();
+    let joints: Vec<String> = {
+        use robot_model::RobotDynamics;
+        built
+            .plant
+            .robot()
+            .joints()
+            .iter()
+            .map(|j| j.name().to_string())
+            .collect()
+    };
+    let j: Vec<&str> = joints.iter().map(String::as_str).collect();
+    let mut rec = Rows {
+        columns: Columns::new(&j, built.axis_names(), &built.part_names),
+        log_every: built.log_every,
+        samples: 0,
+        rows: Vec::new(),
+    };
+    assert_eq!(built.n_samples(), 2500);
+    let report = prepared.run_recording(&o, &mut rec).unwrap();
+    assert!(report.completed());
+    assert_eq!(rec.samples, 2500);
+    let csv = fs::read(dir.join("timeseries.csv")).unwrap();
+    assert_eq!(csv, fs::read(plain.join("timeseries.csv")).unwrap());
+    let (_, rows) = read_csv(&dir.join("timeseries.csv"));
+    assert_eq!(rec.rows, rows);
+
+    let files: Vec<String> = report
+        .files
+        .iter()
+        .map(|f| f.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    let text = RunSummary {
+        scenario: &report.name,
+        description: &s.description,
+        status: &report.outcome.status,
+        wall_time_s: report.wall_time_s,
+        joint_names: &report.joint_names,
+        axis_names: &report.axis_names,
+        controller_names: &report.controller_names,
+        timeseries_rows: rows.len() as u64,
+        files: &files,
+        metrics: &report.metrics,
+    }
+    .to_json()
+    .unwrap();
+    assert_eq!(text, fs::read_to_string(dir.join("summary.json")).unwrap());
+}

@@ -56,6 +56,8 @@ mod html;
 mod summary;
 pub mod timeseries;
 
+pub use summary::RunSummary;
+
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
@@ -64,7 +66,9 @@ use std::time::Instant;
 use atomic::{create_dir, write_atomic};
 use figures::{FigureMeta, write_figures};
 use robot_model::RobotDynamics;
+use sim::Recorder;
 use sim::metrics::{Metrics, MetricsRecorder};
+use sim::record::NullRecorder;
 use sim::runner::{Pipeline, RunOutcome, RunStatus};
 use sim::scenario::{Built, RunControl, Scenario};
 use timeseries::{Columns, CsvRecorder, SeriesRecorder};
@@ -234,6 +238,13 @@ impl Prepared {
         &self.estimate
     }
 
+    /// The built scenario that [`run`](Self::run) will run (its names,
+    /// timing and parts, e.g. for a recorder of
+    /// [`run_recording`](Self::run_recording)).
+    pub fn built(&self) -> &Built {
+        &self.built
+    }
+
     /// Run the scenario and write every output (module docs).
     ///
     /// Errors: an I/O failure, which names the file and the operation
@@ -241,6 +252,20 @@ impl Prepared {
     /// interruption is not an error: the report says so and the outputs
     /// describe the run up to it.
     pub fn run(self, opts: &RunOptions) -> Result<RunReport, RunError> {
+        self.run_recording(opts, &mut NullRecorder)
+    }
+
+    /// [`run`](Self::run), handing every sample also to `extra` (after the
+    /// recorders of the outputs, on the same thread as they): a caller's
+    /// own record of the run whose files are written, e.g. the arrays of
+    /// the Python bindings. `extra` changes nothing in the outputs (but the
+    /// wall time); it sees every sample the loop runs, so also the rows of
+    /// `timeseries.csv`.
+    pub fn run_recording<Rec: Recorder + Send>(
+        self,
+        opts: &RunOptions,
+        extra: &mut Rec,
+    ) -> Result<RunReport, RunError> {
         let Self {
             resolved,
             mut built,
@@ -283,7 +308,7 @@ impl Prepared {
         };
         let loop_start = Instant::now();
         let outcome = {
-            let mut rec = (&mut metrics, (&mut csv, (&mut series, counter)));
+            let mut rec = (&mut metrics, (&mut csv, (&mut series, (counter, extra))));
             built.run_with(&mut rec, &control)
         };
         let wall_time_s = loop_start.elapsed().as_secs_f64();

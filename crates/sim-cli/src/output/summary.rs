@@ -121,8 +121,78 @@ struct SummaryJson<'a> {
     axis_names: &'a [String],
     controller_names: &'a [String],
     timeseries_rows: u64,
-    files: Vec<String>,
+    files: &'a [String],
     metrics: &'a Metrics,
+}
+
+/// What `summary.json` says about one run, for a caller that ran the
+/// scenario through the library (e.g. with recorders of its own) and wants
+/// the same document without a [`RunReport`]: [`to_json`](Self::to_json)
+/// is the text [`run_scenario`](super::run_scenario) writes, given the same
+/// values.
+#[derive(Debug, Clone, Copy)]
+pub struct RunSummary<'a> {
+    /// The scenario's name (`Built::name`).
+    pub scenario: &'a str,
+    /// The scenario's description.
+    pub description: &'a str,
+    /// How the run ended.
+    pub status: &'a RunStatus,
+    /// Wall-clock time of the simulation loop (s).
+    pub wall_time_s: f64,
+    /// Joint names (index the per-joint metrics).
+    pub joint_names: &'a [String],
+    /// Task-axis names (index the per-axis metrics).
+    pub axis_names: &'a [String],
+    /// Sub-controller names (index the per-controller metrics).
+    pub controller_names: &'a [String],
+    /// Rows of `timeseries.csv` (the logged samples whose values are all finite).
+    pub timeseries_rows: u64,
+    /// Names of the files written (empty when none was).
+    pub files: &'a [String],
+    /// The run's metrics.
+    pub metrics: &'a Metrics,
+}
+
+impl RunSummary<'_> {
+    /// The `summary.json` document (module docs of [`output`](super)),
+    /// pretty-printed, with a final newline.
+    pub fn to_json(&self) -> Result<String, SimError> {
+        let (status, diverged, interrupted) = match self.status {
+            RunStatus::Completed => ("completed", None, None),
+            RunStatus::Diverged { k, t, reason } => (
+                "diverged",
+                Some(DivergedJson {
+                    k: *k,
+                    t: *t,
+                    reason,
+                }),
+                None,
+            ),
+            RunStatus::Interrupted { k, t } => {
+                ("interrupted", None, Some(InterruptedJson { k: *k, t: *t }))
+            }
+        };
+        let json = SummaryJson {
+            scenario: self.scenario,
+            description: self.description,
+            crate_version: CRATE_VERSION,
+            status,
+            diverged,
+            interrupted,
+            wall_time_s: self.wall_time_s,
+            joint_names: self.joint_names,
+            axis_names: self.axis_names,
+            controller_names: self.controller_names,
+            timeseries_rows: self.timeseries_rows,
+            files: self.files,
+            metrics: self.metrics,
+        };
+        let mut text = serde_json::to_string_pretty(&json)
+            .map_err(|e| SimError::Io(std::io::Error::other(e)))?;
+        text.push('\n');
+        Ok(text)
+    }
 }
 
 pub(super) fn file_names(report: &RunReport) -> Vec<String> {
@@ -138,38 +208,17 @@ pub(super) fn summary_json(
     description: &str,
     rows: u64,
 ) -> Result<String, SimError> {
-    let (status, diverged, interrupted) = match &report.outcome.status {
-        RunStatus::Completed => ("completed", None, None),
-        RunStatus::Diverged { k, t, reason } => (
-            "diverged",
-            Some(DivergedJson {
-                k: *k,
-                t: *t,
-                reason,
-            }),
-            None,
-        ),
-        RunStatus::Interrupted { k, t } => {
-            ("interrupted", None, Some(InterruptedJson { k: *k, t: *t }))
-        }
-    };
-    let json = SummaryJson {
+    RunSummary {
         scenario: &report.name,
         description,
-        crate_version: CRATE_VERSION,
-        status,
-        diverged,
-        interrupted,
+        status: &report.outcome.status,
         wall_time_s: report.wall_time_s,
         joint_names: &report.joint_names,
         axis_names: &report.axis_names,
         controller_names: &report.controller_names,
         timeseries_rows: rows,
-        files: file_names(report),
+        files: &file_names(report),
         metrics: &report.metrics,
-    };
-    let mut text =
-        serde_json::to_string_pretty(&json).map_err(|e| SimError::Io(std::io::Error::other(e)))?;
-    text.push('\n');
-    Ok(text)
+    }
+    .to_json()
 }
