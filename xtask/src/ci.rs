@@ -1,14 +1,30 @@
 //! `cargo xtask ci`: what CI runs, the one definition (`.ci/run` installs
 //! what the machine lacks and calls this): formatting, lints, the tests,
 //! the examples, `verify --quick`, `asm`, `report --check` (the committed
-//! reproduction report is what `sim report` writes), and last `slurm` (the sweep on a
+//! reproduction report is what `sim report` writes), `python` (below), and
+//! last `slurm` (the sweep on a
 //! one-node Slurm cluster, which installs Slurm itself if missing). Stops
 //! at the first failure.
 //!
 //! Property tests draw their cases from `PROPTEST_RNG_SEED`: set here to a
 //! fixed seed unless the caller chose one, so that a CI run is reproducible
 //! (locally, `cargo test` alone draws fresh cases every run).
+//!
+//! The Python package (`python/`, `nnrobot`) is built and tested here, as
+//! one step: a fresh virtual environment `target/ci-venv` (from `python3`,
+//! or `$PYTHON`), `pip install ./python` with the test dependencies (pip
+//! builds the wheel with maturin from PyPI, in the workspace's target
+//! directory), then `python -m pytest python/tests -q` with `NNROBOT_SIM`
+//! pointing at the release `sim` the steps before built. The package's
+//! release build cannot reuse the release builds of the steps before
+//! (PyO3's macros and rust-numpy enable features of shared dependencies,
+//! `syn`'s among them, so every crate above them gets other metadata), so
+//! CI builds it with 16 codegen units and without debug information
+//! (`CARGO_PROFILE_RELEASE_*` for that command only): the same bits, about
+//! 3 minutes instead of 5 on two cores. `pip install ./python` elsewhere
+//! builds with the workspace's release profile as it is.
 
+use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
 /// The seed of the property tests when the caller sets none.
@@ -92,6 +108,86 @@ pub fn run() -> ExitCode {
     if crate::report::run(&["--check".to_owned()]) != ExitCode::SUCCESS {
         return ExitCode::FAILURE;
     }
+    if python() != ExitCode::SUCCESS {
+        return ExitCode::FAILURE;
+    }
     eprintln!("== cargo xtask slurm");
     crate::slurm::run(&[])
+}
+
+/// The virtual environment of the Python step, under the workspace root.
+const PYTHON_VENV: &str = "target/ci-venv";
+
+/// What the Python step installs: the package and what its tests use
+/// (mujoco for the MuJoCo examples' tests).
+const PYTHON_PACKAGES: &[&str] = &[
+    "./python",
+    "pytest",
+    "numpy",
+    "pandas",
+    "matplotlib",
+    "mujoco",
+];
+
+/// Run `program args` in `root` with `envs`; false (after saying why) if it
+/// could not start or failed.
+fn run_in(root: &Path, program: &Path, args: &[&str], envs: &[(&str, &str)]) -> bool {
+    let shown = format!("{} {}", program.display(), args.join(" "));
+    eprintln!("== {shown}");
+    match Command::new(program)
+        .args(args)
+        .envs(envs.iter().copied())
+        .current_dir(root)
+        .status()
+    {
+        Ok(status) if status.success() => true,
+        Ok(status) => {
+            eprintln!("cargo xtask ci: `{shown}` failed ({status})");
+            false
+        }
+        Err(err) => {
+            eprintln!("cargo xtask ci: could not run `{shown}`: {err}");
+            false
+        }
+    }
+}
+
+/// The Python step (module docs): a fresh venv, `pip install ./python` and
+/// the test dependencies, pytest.
+fn python() -> ExitCode {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let python = PathBuf::from(std::env::var("PYTHON").unwrap_or_else(|_| "python3".to_owned()));
+    let venv_python = root.join(PYTHON_VENV).join("bin").join("python");
+    let sim = root.join("target").join("release").join("sim");
+    let sim = sim.to_string_lossy();
+    let mut install = vec![
+        "-m",
+        "pip",
+        "install",
+        "--quiet",
+        "--disable-pip-version-check",
+    ];
+    install.extend_from_slice(PYTHON_PACKAGES);
+    let ok = run_in(&root, &python, &["-m", "venv", "--clear", PYTHON_VENV], &[])
+        && run_in(
+            &root,
+            &venv_python,
+            &install,
+            &[
+                ("CARGO_PROFILE_RELEASE_CODEGEN_UNITS", "16"),
+                ("CARGO_PROFILE_RELEASE_DEBUG", "false"),
+                ("CARGO_TERM_COLOR", "never"),
+            ],
+        )
+        && run_in(
+            &root,
+            &venv_python,
+            &["-m", "pytest", "python/tests", "-q"],
+            &[("NNROBOT_SIM", &sim)],
+        );
+    if ok {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    }
 }
