@@ -3,12 +3,10 @@ scenario's Controller.step, Reference.sample and Robot.forward_dynamics
 under a classical RK4 of one step of Ts per sample with the torque held,
 and the metrics accumulated as crates/sim/src/metrics.rs documents, give
 run("paper")'s metrics to 1e-9 relative (the same operations in the same
-order: in fact every metric is equal, bit for bit).
+order; measured: all 52 values equal bit for bit).
 
-Duration: 10 s (100,000 samples, about 3 s of Python loop here) instead of
-the paper's 60 s (about 18 s), to keep the suite near a minute; the claim is
-the agreement, which does not depend on the length. With 10 s the last-10 s
-window is the whole run (window_start_k = 0).
+The whole 60 s paper run (600,000 samples, about 12 s of Python loop
+here), so that the final 10 s window is a window of its own.
 """
 
 import math
@@ -17,7 +15,6 @@ import numpy as np
 
 import nnrobot
 
-DURATION = 10.0
 TOL = 1e-9
 
 
@@ -133,11 +130,11 @@ def rel(a, b):
 
 
 def test_python_loop_reproduces_the_run():
-    sc = nnrobot.Scenario("paper", duration=DURATION)
+    sc = nnrobot.Scenario("paper")
     # What the Python loop implements: the sampled loop, one RK4 step per
     # sample, no torque limit, no noise, no plant effect.
     assert (sc.runner, sc.integrator, sc.substeps, sc.torque_limit) == ("sampled", "rk4", 1, None)
-    assert sc.window_start_k == 0 and sc.n_samples == 100_000
+    assert sc.window_start_k == 500_000 and sc.n_samples == 600_000
     mine = python_loop(sc)
     run = nnrobot.run(sc)
     assert run.status == "completed"
