@@ -40,9 +40,9 @@ use crate::convert::array2;
 use crate::errors::{ScenarioError, run_error, scenario_error, sim_error};
 use crate::scenario::load;
 
-/// The largest memory the logged samples of a run without `out` may take
+/// The largest memory the logged samples of a run may take as arrays
 /// (bytes); a run that would need more is refused before its first step
-/// (raise `sim.log_every`, or write the run to a folder with `out`).
+/// (raise `sim.log_every`).
 const MAX_ARRAY_BYTES: f64 = 8.0 * (1u64 << 30) as f64;
 
 /// Run `work` on a new thread while this one waits with the GIL released,
@@ -206,13 +206,33 @@ fn status_word(status: &RunStatus) -> &'static str {
     }
 }
 
-/// A run ended by a signal handler's exception: KeyboardInterrupt is the
-/// run's `"interrupted"` status; another exception is raised.
-fn after_signal(raised: Option<PyErr>, py: Python<'_>) -> PyResult<()> {
+/// A run that a signal handler's exception stopped: a KeyboardInterrupt
+/// that ended the run is its `"interrupted"` status; one that came too late
+/// to (the run had finished), and any other exception, is raised.
+fn after_signal(raised: Option<PyErr>, status: &RunStatus, py: Python<'_>) -> PyResult<()> {
     match raised {
-        Some(e) if !e.is_instance_of::<PyKeyboardInterrupt>(py) => Err(e),
+        Some(e)
+            if !e.is_instance_of::<PyKeyboardInterrupt>(py)
+                || !matches!(status, RunStatus::Interrupted { .. }) =>
+        {
+            Err(e)
+        }
         _ => Ok(()),
     }
+}
+
+/// Refuse a run whose logged samples would not fit in [`MAX_ARRAY_BYTES`].
+fn check_memory(built: &Built, columns: usize) -> PyResult<usize> {
+    let (rows, bytes) = ArrayRecorder::expected(built, columns);
+    if bytes > MAX_ARRAY_BYTES {
+        return Err(ScenarioError::new_err(format!(
+            "refusing to run `{}`: its {rows} logged samples would take {:.1} GB of memory (at most {:.1} GB); raise sim.log_every",
+            built.name,
+            bytes / 1e9,
+            MAX_ARRAY_BYTES / 1e9
+        )));
+    }
+    Ok(rows as usize)
 }
 
 /// Run a scenario (see `nnrobot.run`): returns a dict with `status`,
@@ -258,11 +278,13 @@ pub(crate) fn run_raw<'py>(
                 }
             })?;
             let mut rec = ArrayRecorder::new(prepared.built());
+            let rows = check_memory(prepared.built(), rec.columns.len())?;
+            rec.t.reserve(rows);
             let names = names(prepared.built());
             let (report, raised) =
                 run_interruptible(py, &stop, || prepared.run_recording(&opts, &mut rec))?;
             let report = report.map_err(|e| run_error(&e))?;
-            after_signal(raised, py)?;
+            after_signal(raised, &report.outcome.status, py)?;
             let path = report.out_dir.join("summary.json");
             let text = std::fs::read_to_string(&path).map_err(|e| {
                 PyOSError::new_err(format!("cannot read `{}`: {e}", path.display()))
@@ -274,16 +296,8 @@ pub(crate) fn run_raw<'py>(
             let resolved = s.resolved().map_err(|e| scenario_error(&e))?;
             let mut built = resolved.build().map_err(|e| scenario_error(&e))?;
             let mut rec = ArrayRecorder::new(&built);
-            let (rows, bytes) = ArrayRecorder::expected(&built, rec.columns.len());
-            if bytes > MAX_ARRAY_BYTES {
-                return Err(ScenarioError::new_err(format!(
-                    "refusing to run `{}`: its {rows} logged samples would take {:.1} GB of memory (at most {:.1} GB); raise sim.log_every, or write the run to a folder with out=...",
-                    built.name,
-                    bytes / 1e9,
-                    MAX_ARRAY_BYTES / 1e9
-                )));
-            }
-            rec.t.reserve(rows as usize);
+            let rows = check_memory(&built, rec.columns.len())?;
+            rec.t.reserve(rows);
             let names = names(&built);
             let (dof, axes) = (names.0.len(), names.1.len());
             let mut metrics = MetricsRecorder::new(
@@ -303,7 +317,7 @@ pub(crate) fn run_raw<'py>(
                 (outcome, started.elapsed().as_secs_f64())
             })?;
             let outcome = outcome.map_err(|e| sim_error(&e))?;
-            after_signal(raised, py)?;
+            after_signal(raised, &outcome.status, py)?;
             let metrics = metrics.finish(&outcome);
             let text = RunSummary {
                 scenario: &built.name,

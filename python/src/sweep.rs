@@ -47,10 +47,16 @@ fn shard_arg(shard: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Shard>> {
 }
 
 /// One column of `cases.csv` as a NumPy array: integers (`case`: int64,
-/// `seed`: uint64), strings (`controller`, `status`, `reason`), floats (the
-/// metrics, NaN where a row has none), and for a varied path the narrowest
-/// of int64, float64, bool and str that holds every cell.
-fn column<'py>(py: Python<'py>, name: &str, cells: &[String]) -> PyResult<Bound<'py, PyAny>> {
+/// `seed`: uint64), strings (`controller`, `status`, `reason`), for a
+/// varied path (`varied`) the narrowest of int64, float64, bool and str
+/// that holds every cell, and floats for the metrics (NaN where a row has
+/// none).
+fn column<'py>(
+    py: Python<'py>,
+    name: &str,
+    varied: bool,
+    cells: &[String],
+) -> PyResult<Bound<'py, PyAny>> {
     let strings = |cells: &[String]| -> PyResult<Bound<'py, PyAny>> {
         let np = py.import("numpy")?;
         let kwargs = PyDict::new(py);
@@ -77,10 +83,11 @@ fn column<'py>(py: Python<'py>, name: &str, cells: &[String]) -> PyResult<Bound<
         }
         "controller" | "status" | "reason" => strings(cells),
         _ => {
-            if let Ok(v) = cells
-                .iter()
-                .map(|c| c.parse::<i64>())
-                .collect::<Result<Vec<_>, _>>()
+            if varied
+                && let Ok(v) = cells
+                    .iter()
+                    .map(|c| c.parse::<i64>())
+                    .collect::<Result<Vec<_>, _>>()
             {
                 return Ok(PyArray1::from_vec(py, v).into_any());
             }
@@ -96,6 +103,9 @@ fn column<'py>(py: Python<'py>, name: &str, cells: &[String]) -> PyResult<Bound<
                 .collect();
             if let Ok(v) = floats {
                 return Ok(PyArray1::from_vec(py, v).into_any());
+            }
+            if !varied {
+                return Err(bad("not a number"));
             }
             if cells.iter().all(|c| c == "true" || c == "false") {
                 let v: Vec<bool> = cells.iter().map(|c| c == "true").collect();
@@ -126,7 +136,8 @@ fn columns<'py>(py: Python<'py>, results: &Results) -> PyResult<Bound<'py, PyDic
     }
     let d = PyDict::new(py);
     for (name, col) in header.iter().zip(&cells) {
-        d.set_item(name, column(py, name, col)?)?;
+        let varied = results.manifest.vary.iter().any(|v| &v.path == name);
+        d.set_item(name, column(py, name, varied, col)?)?;
     }
     Ok(d)
 }
