@@ -2,7 +2,7 @@
 
 ``python/examples/mujoco_plant.py`` runs ``nnrobot.Controller`` of the
 scenario ``paper`` against ``python/models/cylindrical.xml`` for the whole
-60 s (600,000 samples; about 20 s here, most of it the Python loop's calls),
+60 s (600,000 samples; 10 to 20 s here, most of it in mj_step),
 with MuJoCo's RK4 at dt = Ts and the torque held in ``ctrl`` over the step.
 
 What must agree, and to what:
