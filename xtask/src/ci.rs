@@ -156,6 +156,7 @@ fn run_in(root: &Path, program: &Path, args: &[&str], envs: &[(&str, &str)]) -> 
 /// the test dependencies, pytest.
 fn python() -> ExitCode {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let root = root.canonicalize().unwrap_or(root);
     let python = PathBuf::from(std::env::var("PYTHON").unwrap_or_else(|_| "python3".to_owned()));
     let venv_python = root.join(PYTHON_VENV).join("bin").join("python");
     let sim = root.join("target").join("release").join("sim");
