@@ -238,8 +238,8 @@ fn check_memory(built: &Built, columns: usize) -> PyResult<usize> {
 /// Run a scenario (see `nnrobot.run`): returns a dict with `status`,
 /// `summary_json` (the text of `summary.json`), the arrays `t`, `q`, `qd`,
 /// `q_d`, `qd_d`, `u`, `p`, `p_d`, `eps_hat`, `weight_norm`, the name lists
-/// `joint_names`, `axis_names`, `controller_names`, `name` and `out` (the
-/// folder written, or None).
+/// `joint_names`, `axis_names`, `controller_names`, and `out` (the folder
+/// written, or None).
 #[pyfunction]
 #[pyo3(signature = (scenario, *, controller=None, duration=None, set=None, out=None, allow_large=false))]
 pub(crate) fn run_raw<'py>(
@@ -268,14 +268,11 @@ pub(crate) fn run_raw<'py>(
                 stop: Some(Arc::clone(&stop)),
                 ..RunOptions::default()
             };
-            let prepared = prepare(&s, &opts).map_err(|e| {
-                let err = run_error(&e);
-                match e {
-                    sim_cli::RunError::TooLarge { .. } => {
-                        ScenarioError::new_err(format!("{e} (nnrobot.run: allow_large=True)"))
-                    }
-                    _ => err,
+            let prepared = prepare(&s, &opts).map_err(|e| match e {
+                sim_cli::RunError::TooLarge { .. } => {
+                    ScenarioError::new_err(format!("{e} (nnrobot.run: allow_large=True)"))
                 }
+                other => run_error(&other),
             })?;
             let mut rec = ArrayRecorder::new(prepared.built());
             let rows = check_memory(prepared.built(), rec.columns.len())?;
