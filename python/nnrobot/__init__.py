@@ -265,7 +265,8 @@ def run(
 
     The loop runs with the GIL released. Ctrl-C stops it at the next sample:
     the run then ends with ``status == "interrupted"`` and holds (and has
-    written) everything up to there.
+    written) everything up to there (a Ctrl-C that comes once the last
+    sample has run is raised as KeyboardInterrupt).
 
     Raises:
         ScenarioError: the scenario, an edit or an option is refused (the

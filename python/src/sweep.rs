@@ -142,8 +142,23 @@ fn columns<'py>(py: Python<'py>, results: &Results) -> PyResult<Bound<'py, PyDic
     Ok(d)
 }
 
-/// Run a Monte Carlo study (see `nnrobot.sweep`); returns the columns of
-/// its `cases.csv`.
+/// Run a Monte Carlo study file (`sim sweep`, docs/sweeps.md): every case
+/// under every controller of the study, on `jobs` threads (default: the
+/// machine's), each run on one thread with the GIL released. Returns one
+/// NumPy array per column of the study's `cases.csv`, in its order: `case`
+/// (int64), `controller` (str), `seed` (uint64), one per varied path (int64,
+/// float64, bool or str, the narrowest that holds its values), `status` and
+/// `reason` (str), then every metric (float64, NaN where a row has none).
+///
+/// `cases` runs cases 0..cases-1 of the study's sequence instead of its
+/// count; `shard` (`"K/N"` or `(K, N)`) only the cases with
+/// `index % N == K`; `out` also writes the study's folder (journal,
+/// `cases.csv`, `summary.json`, `summary.md`, `ecdf.svg`, `index.html`; a
+/// shard into `out/shard-K-of-N`). Raises ScenarioError for a study, case
+/// count or shard that is refused (naming the field), OSError when `out`
+/// cannot be written. Ctrl-C stops the running rows and raises
+/// KeyboardInterrupt (with `out`, the folder then holds the finished rows,
+/// which `sim sweep --resume` continues).
 #[pyfunction]
 #[pyo3(signature = (file, *, cases=None, shard=None, jobs=None, out=None))]
 pub(crate) fn sweep<'py>(
