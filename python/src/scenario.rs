@@ -171,8 +171,10 @@ impl Scenario {
         set: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let edited = load(scenario, controller, duration, set)?;
-        let (resolved, toml) = resolved_toml(&edited)?;
+        // Built (so validated) once; its TOML is then `sim show`'s.
+        let resolved = edited.resolved().map_err(|e| scenario_error(&e))?;
         let built = resolved.build().map_err(|e| scenario_error(&e))?;
+        let toml = resolved.to_toml_string().map_err(|e| scenario_error(&e))?;
         let info = Info::of(&built, &resolved);
         Ok(Self {
             edited,
