@@ -16,8 +16,11 @@ The ``nnrobot`` simulator (a Rust workspace) as a Python package:
 
 Refusals are :class:`ScenarioError` and :class:`ModelError` (both
 ``ValueError``), with the Rust message, which names the field, parameter,
-link or joint; a wrong argument (shape, dtype, NaN) is a ``ValueError``
-naming the argument and the expected shape.
+link or joint. Vector arguments are 1-D arrays of the expected length:
+float64 arrays are read in place (any strides), integer and float32 arrays,
+lists and tuples are converted; another shape, a dtype that is not real
+numbers (bool, complex, object, str) or a NaN is a ``ValueError`` naming
+the argument and the expected shape.
 
 Example::
 

@@ -122,8 +122,12 @@ impl Controller {
     /// One sample at time `t` (s): the torque `u_k` from the measured `q`,
     /// `qd` and the reference `q_d`, `qd_d`, `qdd_d` (each of shape
     /// `(dof,)`), then the adaptive update over `ts`. Returns `u_k`, a new
-    /// array; raises ValueError for a non-finite `t` or a vector of another
-    /// shape, a dtype that is not real numbers, or a NaN.
+    /// array. A float64 array is read in place (any strides); integer and
+    /// float32 arrays, lists and tuples are converted. Raises ValueError,
+    /// naming the argument and the expected shape, for a non-finite `t`, a
+    /// vector of another shape, a dtype that is not real numbers (bool,
+    /// complex, object, str) or a NaN or infinite entry; the state is then
+    /// unchanged.
     #[pyo3(signature = (t, q, qd, q_d, qd_d, qdd_d))]
     #[allow(clippy::too_many_arguments)]
     fn step<'py>(

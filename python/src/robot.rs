@@ -23,9 +23,12 @@ use crate::scenario::Scenario;
 /// Made by `Robot.cylindrical(...)` (the paper's R2P robot), `Robot.two_link(...)`,
 /// `Robot.from_urdf(path, tool=None)`, `Robot.bundled("ur5e")` or
 /// `Robot.from_scenario(...)`. Every vector argument has shape `(dof,)`
-/// (`p` of the inverse kinematics `(task_dim,)`) and finite entries; every
-/// result is a new float64 array. Parameters that a model refuses raise
-/// ModelError naming the parameter (or the URDF link or joint).
+/// (`p` of the inverse kinematics `(task_dim,)`) and finite entries
+/// (float64 arrays are read in place; integer arrays and lists are
+/// converted; anything else raises ValueError naming the argument and the
+/// shape); every result is a new float64 array. Parameters that a model
+/// refuses raise ModelError naming the parameter (or the URDF link or
+/// joint).
 #[pyclass(module = "nnrobot")]
 pub struct Robot {
     robot: AnyRobot,
