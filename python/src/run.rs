@@ -55,14 +55,19 @@ pub(crate) fn run_interruptible<T: Send>(
     work: impl FnOnce() -> T + Send,
 ) -> PyResult<(T, Option<PyErr>)> {
     let waiter = std::thread::current();
+    // Set before the worker wakes this thread: `is_finished` would turn true
+    // only once the worker has returned, after the wake-up, and the wait
+    // would then last its whole 50 ms.
+    let done = AtomicBool::new(false);
     std::thread::scope(|scope| {
-        let handle = scope.spawn(move || {
+        let handle = scope.spawn(|| {
             let result = work();
+            done.store(true, Ordering::Release);
             waiter.unpark();
             result
         });
         let mut raised = None;
-        while !handle.is_finished() {
+        while !done.load(Ordering::Acquire) {
             py.detach(|| std::thread::park_timeout(Duration::from_millis(50)));
             if raised.is_none()
                 && let Err(e) = py.check_signals()
