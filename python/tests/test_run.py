@@ -195,6 +195,13 @@ def test_the_gil_is_released_during_a_run():
     assert ticks > 5
 
 
+def test_a_short_run_returns_at_once():
+    # The calling thread waits for the run's thread in slices of 50 ms: it
+    # must wake when the run ends, not at the end of its slice.
+    best = min(_timed(lambda: nnrobot.run("paper", duration=0.01)) for _ in range(5))
+    assert best < 0.04, f"{best * 1e3:.1f} ms for 100 samples"
+
+
 @pytest.mark.skipif(os.environ.get("NNROBOT_TIMING") != "1", reason="timing: NNROBOT_TIMING=1")
 def test_run_time_against_the_cli(cli_paper):
     """Best of 5: run("paper") end to end against the CLI's loop time."""
