@@ -2,7 +2,8 @@
 equal the CLI's summary.json (wall time aside), with and without an output
 folder; with `out` the files are the CLI's, byte for byte, and the arrays
 are the rows of timeseries.csv, value for value; to_pandas and plot; the
-statuses diverged and interrupted (Ctrl-C); the GIL is released during a run.
+statuses diverged and interrupted (Ctrl-C); the GIL is released during a
+run, and a short run returns as soon as it ends.
 """
 
 import csv
