@@ -11,22 +11,24 @@
 //! document is the `summary.json` written there: one run, the arrays and the
 //! files of the same samples.
 //!
-//! The loop runs on a thread of its own while the calling thread waits
-//! with the GIL released, waking every 50 ms to let Python handle signals:
-//! Ctrl-C (KeyboardInterrupt) raises the loop's stop flag, and the run
-//! ends, as in `sim run`, at the next sample with the status
-//! `"interrupted"` (the outputs and arrays up to there complete).
+//! The loop runs on the calling thread with the GIL released (the
+//! two-thread loop's worker beside it, as in `sim run`). Ctrl-C (SIGINT)
+//! meanwhile raises the loop's stop flag, and the run ends, as in `sim
+//! run`, at the next sample with the status `"interrupted"` (the outputs
+//! and arrays up to there complete); the KeyboardInterrupt it also is to
+//! Python is then dropped, unless it came after the run had ended.
 
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::{Duration, Instant};
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
 
 use numpy::PyArray1;
-use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError, PyRuntimeError};
+use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use robot_model::RobotDynamics;
+use signal_hook::consts::SIGINT;
 use sim::SimError;
 use sim::metrics::MetricsRecorder;
 use sim::record::{Recorder, SampleRecord};
@@ -45,44 +47,26 @@ use crate::scenario::load;
 /// (raise `sim.log_every`).
 const MAX_ARRAY_BYTES: f64 = 8.0 * (1u64 << 30) as f64;
 
-/// Run `work` on a new thread while this one waits with the GIL released,
-/// checking Python's signals every 50 ms; a signal handler's exception
-/// (KeyboardInterrupt for Ctrl-C) raises `stop` and is returned beside
-/// `work`'s result, which is awaited in every case.
+/// Run `work` on this thread with the GIL released, `stop` raised by
+/// SIGINT meanwhile; then let Python handle its pending signals. Returns
+/// `work`'s result and the exception a signal handler raised, if any
+/// (KeyboardInterrupt for Ctrl-C).
+///
+/// The SIGINT action (signal-hook's) is chained to the handler in place,
+/// Python's, which so still records the signal; it is removed once `work`
+/// returns. Should it not be installed, the run just cannot be
+/// interrupted (Python raises KeyboardInterrupt after it).
 pub(crate) fn run_interruptible<T: Send>(
     py: Python<'_>,
-    stop: &AtomicBool,
+    stop: &Arc<AtomicBool>,
     work: impl FnOnce() -> T + Send,
-) -> PyResult<(T, Option<PyErr>)> {
-    let waiter = std::thread::current();
-    // Set before the worker wakes this thread: `is_finished` would turn true
-    // only once the worker has returned, after the wake-up, and the wait
-    // would then last its whole 50 ms.
-    let done = AtomicBool::new(false);
-    std::thread::scope(|scope| {
-        let handle = scope.spawn(|| {
-            let result = work();
-            done.store(true, Ordering::Release);
-            waiter.unpark();
-            result
-        });
-        let mut raised = None;
-        while !done.load(Ordering::Acquire) {
-            py.detach(|| std::thread::park_timeout(Duration::from_millis(50)));
-            if raised.is_none()
-                && let Err(e) = py.check_signals()
-            {
-                stop.store(true, Ordering::Relaxed);
-                raised = Some(e);
-            }
-        }
-        match handle.join() {
-            Ok(result) => Ok((result, raised)),
-            Err(_) => Err(PyRuntimeError::new_err(
-                "the run's thread panicked (a bug: please report it with the scenario)",
-            )),
-        }
-    })
+) -> (T, Option<PyErr>) {
+    let action = signal_hook::flag::register(SIGINT, Arc::clone(stop)).ok();
+    let result = py.detach(work);
+    if let Some(id) = action {
+        signal_hook::low_level::unregister(id);
+    }
+    (result, py.check_signals().err())
 }
 
 /// The logged samples of a run, one growing buffer per quantity (row-major
@@ -284,7 +268,7 @@ pub(crate) fn run_raw<'py>(
             rec.t.reserve(rows);
             let names = names(prepared.built());
             let (report, raised) =
-                run_interruptible(py, &stop, || prepared.run_recording(&opts, &mut rec))?;
+                run_interruptible(py, &stop, || prepared.run_recording(&opts, &mut rec));
             let report = report.map_err(|e| run_error(&e))?;
             after_signal(raised, &report.outcome.status, py)?;
             let path = report.out_dir.join("summary.json");
@@ -317,7 +301,7 @@ pub(crate) fn run_raw<'py>(
                 let started = Instant::now();
                 let outcome = built.run_with(&mut (&mut metrics, &mut rec), &control);
                 (outcome, started.elapsed().as_secs_f64())
-            })?;
+            });
             let outcome = outcome.map_err(|e| sim_error(&e))?;
             after_signal(raised, &outcome.status, py)?;
             let metrics = metrics.finish(&outcome);

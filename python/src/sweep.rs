@@ -191,7 +191,7 @@ pub(crate) fn sweep<'py>(
                 progress: ProgressMode::Never,
                 stop: Some(Arc::clone(&stop)),
             };
-            let (report, raised) = run_interruptible(py, &stop, || run_study(&study, &opts))?;
+            let (report, raised) = run_interruptible(py, &stop, || run_study(&study, &opts));
             (report.map_err(|e| sweep_error(&e))?.results, raised)
         }
         None => {
@@ -214,7 +214,7 @@ pub(crate) fn sweep<'py>(
                     },
                 )
                 .map(|_| rows)
-            })?;
+            });
             let rows = rows.map_err(|e| sweep_error(&e))?;
             (Results::new(manifest, rows), raised)
         }

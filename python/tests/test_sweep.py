@@ -4,9 +4,13 @@ output folder (whose cases.csv is the CLI's, byte for byte); the column
 types (int64 case, uint64 seed, str controller/status/reason, a varied
 number float64 or int64, a varied choice of strings str, metrics float64);
 shards split the cases and together make the whole study; the thread count
-changes nothing."""
+changes nothing; Ctrl-C stops a study and raises KeyboardInterrupt, its
+folder then holding the finished rows."""
 
 import csv
+import json
+import signal
+import threading
 
 import numpy as np
 import pytest
@@ -130,3 +134,17 @@ def test_cases_limits_the_study(study, columns):
     first = nnrobot.sweep(study, cases=2)
     assert list(first["case"]) == [0, 0, 1, 1]
     assert np.array_equal(first["rms"], columns["rms"][:4])
+
+
+def test_ctrl_c_stops_a_sweep(repo_root, tmp_path):
+    study = repo_root / "crates" / "sim" / "scenarios" / "paper-sweep.toml"
+    main = threading.main_thread().ident
+    timer = threading.Timer(0.2, lambda: signal.pthread_kill(main, signal.SIGINT))
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        # 80 runs of 20 s: seconds of work, stopped after 0.2 s.
+        nnrobot.sweep(study, cases=16, out=tmp_path / "s")
+    timer.join()
+    summary = json.loads((tmp_path / "s" / "summary.json").read_text())
+    assert summary["status"] == "partial"
+    assert summary["rows_done"] < summary["rows_expected"] == 80
