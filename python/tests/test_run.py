@@ -197,8 +197,7 @@ def test_the_gil_is_released_during_a_run():
 
 
 def test_a_short_run_returns_at_once():
-    # The calling thread waits for the run's thread in slices of 50 ms: it
-    # must wake when the run ends, not at the end of its slice.
+    # 100 samples: the fixed costs (load, validate, build, the arrays) alone.
     best = min(_timed(lambda: nnrobot.run("paper", duration=0.01)) for _ in range(5))
     assert best < 0.04, f"{best * 1e3:.1f} ms for 100 samples"
 
