@@ -49,10 +49,14 @@ fn steps() -> Vec<Vec<&'static str>> {
         // The README's test command, with the lock file enforced.
         vec!["test", "--workspace", "--locked"],
     ];
+    // In the test profile, which `cargo test` has just built them in: a
+    // release build of the examples would unify the dev-dependencies'
+    // features into the tree and rebuild it again for the release `sim`.
     for example in EXAMPLES {
         steps.push(vec![
             "run",
-            "--release",
+            "--profile",
+            "test",
             "--locked",
             "-p",
             "sim-cli",

@@ -4,7 +4,8 @@
 //! Commands:
 //! - `ci`: what CI runs, the one definition (fmt check, clippy with warnings
 //!   as errors, the test suite with the lock file and a fixed property-test
-//!   seed, `asm`, `slurm`); `.ci/run` installs what a fresh machine lacks
+//!   seed, the examples, `verify --quick`, `asm`, `report --check`, the
+//!   Python package and its tests, `slurm`); `.ci/run` installs what a fresh machine lacks
 //!   and calls it.
 //! - `asm`: the release build's wide-register compilations of the fused
 //!   kernel use no 512-bit register (`objdump`).
@@ -33,7 +34,8 @@ use std::process::ExitCode;
 const USAGE: &str = "usage: cargo xtask <command>
 
 commands:
-  ci      what CI runs: cargo fmt --check, clippy -D warnings, cargo test, asm, slurm
+  ci      what CI runs: fmt --check, clippy -D warnings, cargo test, the examples,
+          verify --quick, asm, report --check, the Python package's tests, slurm
   asm     the fused kernel's wide compilations emit no 512-bit instruction
   bench   the criterion benches and one table of the paper run's costs
           [--quick] [--save NAME | --against NAME]
