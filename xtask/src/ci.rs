@@ -16,13 +16,10 @@
 //! builds the wheel with maturin from PyPI, in the workspace's target
 //! directory), then `python -m pytest python/tests -q` with `NNROBOT_SIM`
 //! pointing at the release `sim` the steps before built. The package's
-//! release build cannot reuse the release builds of the steps before
-//! (PyO3's macros and rust-numpy enable features of shared dependencies,
-//! `syn`'s among them, so every crate above them gets other metadata), so
-//! CI builds it with 16 codegen units and without debug information
-//! (`CARGO_PROFILE_RELEASE_*` for that command only): the same bits, about
-//! 3 minutes instead of 5 on two cores. `pip install ./python` elsewhere
-//! builds with the workspace's release profile as it is.
+//! release build reuses the release build of the steps before (sim-cli
+//! asks the features PyO3 and rust-numpy ask of shared crates, so both
+//! builds give them the same metadata): only the bindings' own crates
+//! compile.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
@@ -178,11 +175,7 @@ fn python() -> ExitCode {
             &root,
             &venv_python,
             &install,
-            &[
-                ("CARGO_PROFILE_RELEASE_CODEGEN_UNITS", "16"),
-                ("CARGO_PROFILE_RELEASE_DEBUG", "false"),
-                ("CARGO_TERM_COLOR", "never"),
-            ],
+            &[("CARGO_TERM_COLOR", "never")],
         )
         && run_in(
             &root,
